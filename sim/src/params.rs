@@ -42,6 +42,12 @@ pub struct Params {
     pub l: usize,
     /// Width r_p of the flat diameter distribution, diameters in [1 − r_p/2, 1 + r_p/2] d_ave.
     pub rp: f64,
+    /// Bidisperse mixture instead of the flat distribution when > 1: half the disks small and half
+    /// large, diameters d_s = 2/(1 + q) and q d_s (mean d_ave = 1), q this ratio; 1 = not
+    /// bidisperse (r_p applies). Photoelastic experiments commonly use q ≈ 1.4 against
+    /// crystallisation.
+    #[serde(default = "monodisperse_ratio")]
+    pub size_ratio: f64,
     /// Friction coefficient μ.
     pub mu: f64,
     /// Normal spring constant k_n, in m g / d_ave.
@@ -70,6 +76,10 @@ pub struct Params {
     pub skin: f64,
 }
 
+fn monodisperse_ratio() -> f64 {
+    1.0
+}
+
 impl Params {
     /// The paper's reference values (k_n = 4000, e_n = 0.5, k_t = 0.8 k_n, Δt = 0.02 τ_c,
     /// v_c = 2.5·10⁻⁵ d_ave/τ_c, ρ from 0.63 to 0.90) for a named system and wall length.
@@ -78,6 +88,7 @@ impl Params {
         Params {
             l,
             rp,
+            size_ratio: 1.0,
             mu,
             kn: 4000.0,
             en: 0.5,
@@ -102,6 +113,7 @@ impl Params {
         }
         let finite = [
             self.rp,
+            self.size_ratio,
             self.mu,
             self.kn,
             self.en,
@@ -121,6 +133,15 @@ impl Params {
         }
         if !(0.0..1.0).contains(&self.rp) {
             return bad("rp", self.rp, "in [0, 1)");
+        }
+        if !(1.0..=3.0).contains(&self.size_ratio) {
+            return bad("size-ratio", self.size_ratio, "in [1, 3]");
+        }
+        if self.size_ratio > 1.0 && self.rp > 0.0 {
+            return Err(format!(
+                "rp = {} and size-ratio = {}: choose a flat distribution or a bidisperse mixture",
+                self.rp, self.size_ratio
+            ));
         }
         if self.mu < 0.0 {
             return bad("mu", self.mu, "≥ 0");
@@ -185,9 +206,35 @@ impl Params {
         self.kt_ratio * self.kn
     }
 
-    /// Mean of d² for the flat distribution: 1 + r_p²/12.
+    /// The two diameters of the bidisperse mixture, (d_s, d_l) = (2/(1 + q), 2q/(1 + q)).
+    pub fn bidisperse_diameters(&self) -> (f64, f64) {
+        let q = self.size_ratio;
+        (2.0 / (1.0 + q), 2.0 * q / (1.0 + q))
+    }
+
+    /// Mean of d²: 1 + r_p²/12 for the flat distribution, (d_s² + d_l²)/2 for the mixture.
     pub fn mean_d2(&self) -> f64 {
-        1.0 + self.rp * self.rp / 12.0
+        if self.size_ratio > 1.0 {
+            let (ds, dl) = self.bidisperse_diameters();
+            0.5 * (ds * ds + dl * dl)
+        } else {
+            1.0 + self.rp * self.rp / 12.0
+        }
+    }
+
+    /// Diameter of disk `k` of `n` drawn from `uniform` ∈ [0, 1): the flat distribution, or the
+    /// mixture's small size for the first ⌊n/2⌋ disks and its large size for the rest.
+    pub fn diameter(&self, k: usize, n: usize, uniform: f64) -> f64 {
+        if self.size_ratio > 1.0 {
+            let (ds, dl) = self.bidisperse_diameters();
+            if k < n / 2 {
+                ds
+            } else {
+                dl
+            }
+        } else {
+            1.0 + self.rp * (uniform - 0.5)
+        }
     }
 
     /// Number of mobile disks, N_p = round(ρ_start L² / (π ⟨d²⟩ / 4)) (the paper's N_p ≈ 2000 at L = 50).

@@ -13,6 +13,7 @@ use crate::frame::{self, Contacts, Domain, Frame, FrameMeta, Particles, Wall, Wa
 use crate::integrate::Gear;
 use crate::neighbors::VerletList;
 use crate::params::Params;
+use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -104,8 +105,10 @@ pub struct Measurement {
 }
 
 impl System {
-    /// The paper's start: N_p disks with flat random diameters on a square lattice at ρ_start,
-    /// Gaussian random velocities (σ = `v_init` per component, total momentum removed), no spin.
+    /// The paper's start: N_p disks with flat random diameters (or the bidisperse mixture) on a
+    /// square lattice at ρ_start, Gaussian random velocities (σ = `v_init` per component, total
+    /// momentum removed), no spin. With the mixture at q = 1.4 the spacing is below d_l, so
+    /// neighbouring large disks start overlapping by up to ≈ 0.03 d_ave and push apart at once.
     ///
     /// The lattice has n = ⌈√N_p⌉ sites a side in a box of side s₀ = √(Σ π r²/ρ_start), so ρ is
     /// exactly ρ_start and the walls start at (L − s₀)/2; the disks take a random subset of the
@@ -116,9 +119,13 @@ impl System {
     pub fn new(params: Params, seed: u64) -> System {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let n = params.particle_count();
-        let radius: Vec<f64> = (0..n)
-            .map(|_| 0.5 * (1.0 + params.rp * (rng.gen::<f64>() - 0.5)))
+        let mut radius: Vec<f64> = (0..n)
+            .map(|k| 0.5 * params.diameter(k, n, rng.gen::<f64>()))
             .collect();
+        if params.size_ratio > 1.0 {
+            // The mixture comes sorted by size; the lattice sites are taken in order.
+            radius.shuffle(&mut rng);
+        }
         let area: f64 = radius.iter().map(|r| PI * r * r).sum();
         let side = (area / params.rho_start).sqrt();
         let origin = 0.5 * (params.l as f64 - side);

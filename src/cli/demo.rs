@@ -74,6 +74,7 @@ fn simulated(args: &DemoArgs, sizes: Vec<usize>, realizations: usize) -> anyhow:
         rho: vec![rho],
         seed: args.seed,
         rp: None,
+        size_ratio: None,
         mu: None,
         kn: None,
         en: None,

@@ -71,6 +71,10 @@ pub struct SimulateArgs {
     /// Width of the flat diameter distribution (diameters in [1 − rp/2, 1 + rp/2] d_ave).
     #[arg(long)]
     pub rp: Option<f64>,
+    /// Bidisperse mixture, half small and half large disks with this diameter ratio (for
+    /// example 1.4); replaces the flat distribution (needs --rp 0 for the reference system).
+    #[arg(long)]
+    pub size_ratio: Option<f64>,
     /// Friction coefficient.
     #[arg(long)]
     pub mu: Option<f64>,
@@ -116,6 +120,7 @@ impl SimulateArgs {
             }
         };
         set(&mut p.rp, self.rp);
+        set(&mut p.size_ratio, self.size_ratio);
         set(&mut p.mu, self.mu);
         set(&mut p.kn, self.kn);
         set(&mut p.en, self.en);
