@@ -9,6 +9,7 @@
 
 pub mod analysis;
 pub mod cli;
+pub mod detect;
 pub mod plot;
 pub mod report;
 pub mod stress;

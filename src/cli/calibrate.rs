@@ -2,7 +2,7 @@
 //! rendered images.
 
 use crate::frame::Frame;
-use crate::stress::calibration::{self, Calibration};
+use crate::stress::calibration::{self, Calibration, DiskSample};
 use crate::stress::g2::GreyImage;
 use anyhow::{bail, Context};
 use clap::Args;
@@ -24,17 +24,19 @@ pub struct CalibrateArgs {
     pub margin_px: f64,
 }
 
-/// (true force, G²) of every disk of one rendered folder that lies wholly inside the image.
-pub fn samples(dir: &Path, margin_px: f64) -> anyhow::Result<Vec<(f64, f64)>> {
+/// True force, G² and radius of every disk of one rendered folder that lies wholly inside the
+/// image.
+pub fn samples(dir: &Path, margin_px: f64) -> anyhow::Result<Vec<DiskSample>> {
     let image = GreyImage::read(&dir.join("polar.png"))?;
     let truth = Frame::read(&dir.join("truth"))?;
     let p = &truth.particles;
     Ok((0..p.len())
         .filter_map(|k| {
-            Some((
-                p.force[k],
-                image.disk_g2(p.x[k], p.y[k], p.r[k], margin_px)?,
-            ))
+            Some(DiskSample {
+                force: p.force[k],
+                g2: image.disk_g2(p.x[k], p.y[k], p.r[k], margin_px)?,
+                radius_px: p.r[k],
+            })
         })
         .collect())
 }
@@ -52,11 +54,11 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
             "rendered images",
         )?);
     }
-    let per_dir: Vec<Vec<(f64, f64)>> = dirs
+    let per_dir: Vec<Vec<DiskSample>> = dirs
         .par_iter()
         .map(|d| samples(d, args.margin_px).with_context(|| d.display().to_string()))
         .collect::<anyhow::Result<_>>()?;
-    let all: Vec<(f64, f64)> = per_dir.into_iter().flatten().collect();
+    let all: Vec<DiskSample> = per_dir.into_iter().flatten().collect();
     let Some(c) = calibration::calibrate(&all) else {
         bail!(
             "{} disks are too few to calibrate (at least {})",
@@ -66,7 +68,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     };
     write(&c, &args.out)?;
     println!(
-        "G² = {:.4e} · F + {:.4e} for F in [{:.3}, {:.3}] ({} disks from {} images); Spearman {:.3}; {}",
+        "G² r² = {:.4e} · F/r + {:.4e} for F/r in [{:.4}, {:.4}] per px ({} disks from {} images); Spearman {:.3}; {}",
         c.slope,
         c.intercept,
         c.linear_range[0],
@@ -74,8 +76,8 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
         c.disks,
         dirs.len(),
         c.spearman,
-        match c.saturation_force {
-            Some(f) => format!("G² saturates above F = {f:.3}"),
+        match c.saturation {
+            Some(x) => format!("G² saturates above F/r = {x:.4}"),
             None => "no saturation in the data".to_string(),
         }
     );

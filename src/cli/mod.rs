@@ -5,11 +5,13 @@ mod analyze;
 mod bench;
 mod calibrate;
 mod demo;
+mod detect;
 mod discover;
 mod output;
 mod progress;
 mod render;
 mod simulate;
+mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -32,8 +34,12 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Synthetic photoelastic (polarized) and bright-field images of frames, with ground truth.
     Render(render::RenderArgs),
+    /// Disks, G² and contacts of photoelastic pictures: a frame per picture, with an overlay.
+    Detect(detect::DetectArgs),
     /// G² against the known forces of rendered images: linear range, saturation, calibration file.
     Calibrate(calibrate::CalibrateArgs),
+    /// The image pipeline against rendered packings with known truth: detection, G², contacts.
+    Validate(validate::ValidateArgs),
     /// Built-in default run: generate lattice packings with a known answer and analyse them.
     Demo(demo::DemoArgs),
     /// Benchmarks that print figures, against the peers in shared/bench.
@@ -46,7 +52,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Analyze(args) => analyze::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Render(args) => render::run(&args),
+        Command::Detect(args) => detect::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
+        Command::Validate(args) => validate::run(&args),
         Command::Demo(args) => demo::run(&args),
         Command::Bench(args) => bench::run(&args),
     }

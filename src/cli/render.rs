@@ -127,14 +127,9 @@ fn path_hash(path: &str) -> u64 {
     })
 }
 
-/// f_σ = 8F/(π d̄) with F = ⟨force⟩/2: one fringe at the centre of a mean disk.
+/// The default fringe value of `frame` ([`camera::one_fringe_value`]).
 fn auto_fringe_value(frame: &Frame) -> anyhow::Result<f64> {
-    let p = &frame.particles;
-    let mean = p.force.iter().sum::<f64>() / p.len() as f64;
-    if mean <= 0.0 {
-        bail!("no force in the frame: give --fringe-value");
-    }
-    Ok(8.0 * (mean / 2.0) / (std::f64::consts::PI * frame.mean_diameter()))
+    camera::one_fringe_value(frame).context("no force in the frame: give --fringe-value")
 }
 
 /// Quantises intensities in [0, 1] to `bits`.

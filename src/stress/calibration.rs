@@ -1,42 +1,78 @@
 //! G² against known total force per disk: where the relation is linear, where it saturates.
 //!
-//! The samples are sorted by force and cut into [`BINS`] bins of equal count. Starting from the
-//! three weakest bins, the linear range grows by one bin while that bin's mean G² lies within
-//! [`LINEAR_TOLERANCE`] of the line fitted to the bin means before it; the lowest force of the
+//! A disk's stress field scales as F/r and its pattern with the disk, so G² (per px²) times r²
+//! is a function of F/r alone (r the radius in pixels): small and large disks of a bidisperse
+//! packing share one calibration in the variables x = F/r (force per pixel of radius) and
+//! y = G² r² (dimensionless). For one disk size this is a plain G²-against-F calibration.
+//!
+//! The samples are sorted by x and cut into [`BINS`] bins of equal count. Starting from the
+//! three weakest bins, the linear range grows by one bin while that bin's mean y lies within
+//! [`LINEAR_TOLERANCE`] (or [`SE_TOLERANCE`] standard errors of that mean, if larger: scatter
+//! alone never ends the range) of the line fitted to the bin means before it; the lowest x of the
 //! first bin left out is where G² saturates (more fringes than the pixels resolve, or the
-//! intensity clipping). The line G² = slope · F + intercept is then fitted to the samples in the
-//! linear range, and the Spearman rank correlation measured there.
+//! intensity clipping). The line y = slope · x + intercept is then fitted to the samples in the
+//! linear range, and the Spearman rank correlation of x and y measured there.
 
 use crate::analysis::fit::LinearFit;
 
 /// Bins of equal count.
 pub const BINS: usize = 10;
-/// Largest relative deviation of a bin mean from the extrapolated line.
+/// Largest relative deviation of a bin mean from the extrapolated line…
 pub const LINEAR_TOLERANCE: f64 = 0.05;
+/// … unless the bin mean's own standard error is larger: then this many standard errors.
+pub const SE_TOLERANCE: f64 = 3.0;
 
-/// The fitted calibration.
+/// One disk of a calibration set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskSample {
+    /// True total force.
+    pub force: f64,
+    /// Measured G², (full scale)² per px².
+    pub g2: f64,
+    /// Radius, pixels.
+    pub radius_px: f64,
+}
+
+impl DiskSample {
+    /// x = F/r.
+    pub fn x(&self) -> f64 {
+        self.force / self.radius_px
+    }
+    /// y = G² r².
+    pub fn y(&self) -> f64 {
+        self.g2 * self.radius_px * self.radius_px
+    }
+}
+
+/// The fitted calibration: G² r² = slope · F/r + intercept in its linear range.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Calibration {
-    /// G² per unit force in the linear range.
+    /// The relation, in words.
+    pub model: String,
+    /// d(G² r²)/d(F/r) in the linear range.
     pub slope: f64,
-    /// G² at zero force (background, noise).
+    /// G² r² at zero force (background, noise).
     pub intercept: f64,
-    /// Smallest and largest force of the linear range.
+    /// Smallest and largest F/r of the linear range.
     pub linear_range: [f64; 2],
-    /// Force above which G² no longer grows linearly (`None`: linear throughout).
-    pub saturation_force: Option<f64>,
-    /// Spearman rank correlation of G² and force in the linear range.
+    /// F/r above which G² no longer grows linearly (`None`: linear throughout).
+    pub saturation: Option<f64>,
+    /// Spearman rank correlation of F/r and G² r² in the linear range.
     pub spearman: f64,
     /// Disks used.
     pub disks: usize,
 }
 
+/// The model string of [`Calibration`].
+pub const MODEL: &str = "G2 r^2 = slope * F/r + intercept, r the radius in px";
+
 impl Calibration {
-    /// The force of a disk with this G² (linear range only; `None` beyond saturation).
-    pub fn force(&self, g2: f64) -> Option<f64> {
-        let f = (g2 - self.intercept) / self.slope;
-        let limit = self.saturation_force.unwrap_or(f64::INFINITY);
-        (f <= limit).then_some(f.max(0.0))
+    /// The force of a disk of radius `radius_px` with this G², extrapolated beyond the linear
+    /// range, with whether it lies beyond saturation.
+    pub fn force(&self, g2: f64, radius_px: f64) -> (f64, bool) {
+        let x = ((g2 * radius_px * radius_px - self.intercept) / self.slope).max(0.0);
+        let beyond = self.saturation.is_some_and(|limit| x > limit);
+        (x * radius_px, beyond)
     }
 }
 
@@ -78,12 +114,12 @@ pub fn spearman(a: &[f64], b: &[f64]) -> f64 {
     cov / (va * vb).sqrt()
 }
 
-/// Calibrates from (force, G²) pairs; `None` with fewer than 3 samples per bin.
-pub fn calibrate(samples: &[(f64, f64)]) -> Option<Calibration> {
-    if samples.len() < 3 * BINS {
+/// Calibrates from disks of known force; `None` with fewer than 3 samples per bin.
+pub fn calibrate(disks: &[DiskSample]) -> Option<Calibration> {
+    if disks.len() < 3 * BINS {
         return None;
     }
-    let mut sorted = samples.to_vec();
+    let mut sorted: Vec<(f64, f64)> = disks.iter().map(|d| (d.x(), d.y())).collect();
     sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
     let per = sorted.len() / BINS;
     let bins: Vec<&[(f64, f64)]> = (0..BINS)
@@ -102,11 +138,21 @@ pub fn calibrate(samples: &[(f64, f64)]) -> Option<Calibration> {
             / s.len() as f64
     };
     let (bf, bg): (Vec<f64>, Vec<f64>) = bins.iter().map(|b| (mean(b, 0), mean(b, 1))).unzip();
+    // Standard error of each bin's mean y.
+    let se: Vec<f64> = bins
+        .iter()
+        .zip(&bg)
+        .map(|(b, m)| {
+            let var = b.iter().map(|p| (p.1 - m).powi(2)).sum::<f64>() / (b.len() - 1) as f64;
+            (var / b.len() as f64).sqrt()
+        })
+        .collect();
     let mut linear = 3;
     while linear < BINS {
         let fit = LinearFit::new(&bf[..linear], &bg[..linear])?;
         let predicted = fit.intercept + fit.slope * bf[linear];
-        if fit.slope <= 0.0 || (bg[linear] - predicted).abs() > LINEAR_TOLERANCE * predicted.abs() {
+        let allowed = (LINEAR_TOLERANCE * predicted.abs()).max(SE_TOLERANCE * se[linear]);
+        if fit.slope <= 0.0 || (bg[linear] - predicted).abs() > allowed {
             break;
         }
         linear += 1;
@@ -118,12 +164,13 @@ pub fn calibrate(samples: &[(f64, f64)]) -> Option<Calibration> {
     let (force, g2): (Vec<f64>, Vec<f64>) = in_range.iter().copied().unzip();
     let fit = LinearFit::new(&force, &g2)?;
     Some(Calibration {
+        model: MODEL.to_string(),
         slope: fit.slope,
         intercept: fit.intercept,
         linear_range: [force[0], force[force.len() - 1]],
-        saturation_force: (linear < BINS).then(|| bins[linear][0].0),
+        saturation: (linear < BINS).then(|| bins[linear][0].0),
         spearman: spearman(&force, &g2),
-        disks: samples.len(),
+        disks: disks.len(),
     })
 }
 
@@ -131,21 +178,44 @@ pub fn calibrate(samples: &[(f64, f64)]) -> Option<Calibration> {
 mod tests {
     use super::*;
 
-    /// A relation linear up to F = 6 and flat above is split there.
+    /// A relation linear up to x = 6 and flat above is split there.
     #[test]
     fn finds_the_saturation_of_a_clipped_line() {
-        let samples: Vec<(f64, f64)> = (0..200)
+        let samples: Vec<DiskSample> = (0..200)
             .map(|k| {
-                let f = k as f64 / 20.0;
-                (f, 2.0 * f.min(6.0) + 0.1)
+                let x = k as f64 / 20.0;
+                DiskSample {
+                    force: x,
+                    g2: 2.0 * x.min(6.0) + 0.1,
+                    radius_px: 1.0,
+                }
             })
             .collect();
         let c = calibrate(&samples).unwrap();
         assert!((c.slope - 2.0).abs() < 1e-9 && (c.intercept - 0.1).abs() < 1e-9);
-        let sat = c.saturation_force.unwrap();
+        let sat = c.saturation.unwrap();
         assert!((5.5..=7.0).contains(&sat), "saturation at {sat}");
         assert!((c.spearman - 1.0).abs() < 1e-12);
-        assert_eq!(c.force(4.1), Some(2.0));
-        assert_eq!(c.force(100.0), None);
+        assert_eq!(c.force(4.1, 1.0), (2.0, false));
+        assert!(c.force(100.0, 1.0).1, "beyond saturation");
+    }
+
+    /// Disks of two sizes whose G² follows the scaling G² r² = 3 F/r share one line.
+    #[test]
+    fn two_disk_sizes_share_the_scaled_line() {
+        let samples: Vec<DiskSample> = (0..120)
+            .map(|k| {
+                let (f, r) = (0.1 + k as f64 / 40.0, if k % 2 == 0 { 10.0 } else { 14.0 });
+                DiskSample {
+                    force: f,
+                    g2: 3.0 * (f / r) / (r * r),
+                    radius_px: r,
+                }
+            })
+            .collect();
+        let c = calibrate(&samples).unwrap();
+        assert!((c.slope - 3.0).abs() < 1e-9 && c.intercept.abs() < 1e-12);
+        let (f, _) = c.force(3.0 * (2.0 / 14.0) / 196.0, 14.0);
+        assert!((f - 2.0).abs() < 1e-9);
     }
 }

@@ -2,7 +2,6 @@
 //! Veje, PRL 82, 5241 (1999)): the fringe density grows with the load, and so does the mean
 //! squared intensity gradient over the disk.
 
-use anyhow::Context;
 use std::path::Path;
 
 /// A grey image with intensities as fractions of full scale (0 … 1), row-major.
@@ -17,28 +16,13 @@ pub struct GreyImage {
 }
 
 impl GreyImage {
-    /// Reads an 8- or 16-bit grey (or RGB: their mean) image; 16-bit values are scaled by 1/65535.
+    /// Reads the grey level (the luminance of a colour picture) of the image at `path`.
     pub fn read(path: &Path) -> anyhow::Result<GreyImage> {
-        let image = image::open(path)
-            .with_context(|| format!("{}: cannot read the image", path.display()))?;
-        let luma = image.to_luma16();
-        let (width, height) = (luma.width() as usize, luma.height() as usize);
-        if width < 3 || height < 3 {
-            anyhow::bail!(
-                "{}: image of {width} × {height} pixels is too small",
-                path.display()
-            );
-        }
-        let data = luma
-            .into_raw()
-            .into_iter()
-            .map(|v| v as f32 / 65535.0)
-            .collect();
-        Ok(GreyImage {
-            width,
-            height,
-            data,
-        })
+        let image = crate::detect::input::read(path)?;
+        Ok(crate::detect::input::channel(
+            &image,
+            crate::detect::input::Channel::Gray,
+        ))
     }
 
     fn at(&self, col: usize, row: usize) -> f64 {
@@ -75,20 +59,33 @@ impl GreyImage {
     /// `radius − margin` of the centre (pixel coordinates: pixel (c, r) has its centre at
     /// (c + ½, r + ½)). `None` when the disk is cut by the image edge or has no such pixel.
     pub fn disk_g2(&self, x: f64, y: f64, radius: f64, margin: f64) -> Option<f64> {
-        let reach = radius - margin;
-        if reach <= 0.0 || x - radius < 1.0 || y - radius < 1.0 {
+        if x - radius < 1.0 || y - radius < 1.0 {
             return None;
         }
         if x + radius > (self.width - 1) as f64 || y + radius > (self.height - 1) as f64 {
             return None;
         }
+        self.mean_g2_within(x, y, radius - margin)
+    }
+
+    /// The mean of the stencil over the pixels whose centres lie within `reach` of (x, y) and
+    /// inside the image (the part of a disk cut by the image edge that shows); `None` without
+    /// such a pixel.
+    pub fn mean_g2_within(&self, x: f64, y: f64, reach: f64) -> Option<f64> {
+        if reach.is_nan() || reach <= 0.0 {
+            return None;
+        }
+        let last_col = (self.width - 2) as f64;
+        let last_row = (self.height - 2) as f64;
+        let c0 = (x - reach - 0.5).floor().clamp(1.0, last_col) as usize;
+        let c1 = (x + reach - 0.5).ceil().clamp(1.0, last_col) as usize;
+        let r0 = (y - reach - 0.5).floor().clamp(1.0, last_row) as usize;
+        let r1 = (y + reach - 0.5).ceil().clamp(1.0, last_row) as usize;
         let (mut sum, mut count) = (0.0, 0usize);
-        let (c0, c1) = ((x - reach).floor() as usize, (x + reach).ceil() as usize);
-        let (r0, r1) = ((y - reach).floor() as usize, (y + reach).ceil() as usize);
-        for row in r0..=r1.min(self.height - 2) {
-            for col in c0..=c1.min(self.width - 2) {
+        for row in r0..=r1 {
+            for col in c0..=c1 {
                 let (dx, dy) = (col as f64 + 0.5 - x, row as f64 + 0.5 - y);
-                if dx * dx + dy * dy <= reach * reach && col >= 1 && row >= 1 {
+                if dx * dx + dy * dy <= reach * reach {
                     sum += self.gradient_squared(col, row);
                     count += 1;
                 }

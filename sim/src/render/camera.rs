@@ -133,6 +133,14 @@ impl Camera {
     }
 }
 
+/// The fringe value f_σ = 8F/(π d̄) with F = ⟨force⟩/2, at which a disk carrying the frame's
+/// mean total force as a diametral pair shows one fringe at its centre; `None` without forces.
+pub fn one_fringe_value(frame: &Frame) -> Option<f64> {
+    let p = &frame.particles;
+    let mean = p.force.iter().sum::<f64>() / p.len() as f64;
+    (mean > 0.0).then(|| 8.0 * (mean / 2.0) / (PI * frame.mean_diameter()))
+}
+
 /// Images of one frame, as intensities in [0, 1], row-major, and the frame in pixel units.
 #[derive(Clone, Debug)]
 pub struct Rendered {

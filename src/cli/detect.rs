@@ -1,0 +1,402 @@
+//! `photonet detect IMAGES... --out DIR`: a frame per picture (disks, G², contacts, overlay).
+
+use super::output::OutputDir;
+use super::progress;
+use crate::detect::contacts::{self, ContactRule};
+use crate::detect::disks::{RadiusRange, Region, Roi};
+use crate::detect::input::{self, Channel};
+use crate::detect::{self, overlay, Settings};
+use crate::stress::calibration::Calibration;
+use anyhow::{bail, Context};
+use clap::Args;
+use rayon::prelude::*;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `photonet detect`.
+#[derive(Debug, Args)]
+pub struct DetectArgs {
+    /// Pictures (PNG, JPEG, TIFF), folders of pictures, or quoted glob patterns such as
+    /// 'images/*.png'.
+    #[arg(required = true, value_name = "IMAGES")]
+    pub images: Vec<String>,
+    /// Output root: DIR/<image stem>/ holds frame.json, particles.csv, contacts.csv, walls.csv
+    /// and overlay.png (pictures from several folders keep their folders below DIR).
+    #[arg(long, default_value = "detected")]
+    pub out: PathBuf,
+    /// Radius range of a size class, pixels, as MIN:MAX; repeat for a bidisperse packing.
+    #[arg(long, value_name = "MIN:MAX")]
+    pub radius: Vec<String>,
+    /// Disk diameter in pixels, instead of --radius (repeatable); see --diameter-tol.
+    #[arg(long)]
+    pub diameter_px: Vec<f64>,
+    /// Relative tolerance of --diameter-px.
+    #[arg(long, default_value_t = 0.1)]
+    pub diameter_tol: f64,
+    /// Channel of the detection image.
+    #[arg(long, value_enum, default_value_t = Channel::Gray)]
+    pub channel: Channel,
+    /// Channel of the stress (polarized) image (default: --channel).
+    #[arg(long, value_enum)]
+    pub stress_channel: Option<Channel>,
+    /// Bright-field picture of the same packing to detect the disks on, as a pattern: {stem}
+    /// is the polarized picture's name without extension, {ext} its extension, and a relative
+    /// pattern is taken from the polarized picture's folder (for example '{stem}_bright.png').
+    /// Without it, or when the file is missing, the disks are found on the polarized picture.
+    #[arg(long, value_name = "PATTERN")]
+    pub bright: Option<String>,
+    /// Only disks with centres inside this rectangle, pixels, as x0,y0,x1,y1 (it becomes the
+    /// frame's domain).
+    #[arg(long, value_delimiter = ',', num_args = 4, value_name = "X0,Y0,X1,Y1")]
+    pub roi: Option<Vec<f64>>,
+    /// Keep every disk found, instead of only the largest cluster of touching disks (the
+    /// packing inside its container).
+    #[arg(long, conflicts_with = "roi")]
+    pub no_mask: bool,
+    /// Pixels next to the rim left out of each disk's G² (default: 2.5% of the smallest
+    /// class's diameter, at least 1 px).
+    #[arg(long)]
+    pub margin_px: Option<f64>,
+    /// Two disks touch when their centres are closer than r_i + r_j + this, pixels.
+    #[arg(long, default_value_t = contacts::DEFAULT_TOL_PX)]
+    pub contact_tol_px: f64,
+    /// Also require at least this G² near the contact point, (full scale)² per px².
+    #[arg(long)]
+    pub contact_g2_min: Option<f64>,
+    /// Calibration file from `photonet calibrate`: force = (G² − intercept)/slope.
+    #[arg(long)]
+    pub calibration: Option<PathBuf>,
+}
+
+/// Parses "MIN:MAX".
+fn parse_range(text: &str) -> anyhow::Result<RadiusRange> {
+    let bad = || anyhow::anyhow!("--radius {text}: expected MIN:MAX in pixels, 0 < MIN ≤ MAX");
+    let (a, b) = text.split_once(':').ok_or_else(bad)?;
+    let (min, max): (f64, f64) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if !(min > 0.0 && min <= max && max.is_finite()) {
+        return Err(bad());
+    }
+    Ok(RadiusRange { min, max })
+}
+
+impl DetectArgs {
+    /// The checked settings.
+    pub fn settings(&self) -> anyhow::Result<Settings> {
+        let mut classes: Vec<RadiusRange> = self
+            .radius
+            .iter()
+            .map(|r| parse_range(r))
+            .collect::<anyhow::Result<_>>()?;
+        if !(0.0..0.5).contains(&self.diameter_tol) {
+            bail!("--diameter-tol {}: must lie in [0, 0.5)", self.diameter_tol);
+        }
+        for &d in &self.diameter_px {
+            if !(d > 2.0 && d.is_finite()) {
+                bail!("--diameter-px {d}: must be more than 2 pixels");
+            }
+            classes.push(RadiusRange {
+                min: 0.5 * d * (1.0 - self.diameter_tol),
+                max: 0.5 * d * (1.0 + self.diameter_tol),
+            });
+        }
+        if classes.is_empty() {
+            bail!("give the disk size: --radius MIN:MAX or --diameter-px D (pixels)");
+        }
+        classes.sort_by(|a, b| a.min.total_cmp(&b.min));
+        for pair in classes.windows(2) {
+            if pair[1].min <= pair[0].max {
+                bail!(
+                    "size classes {}:{} and {}:{} overlap",
+                    pair[0].min,
+                    pair[0].max,
+                    pair[1].min,
+                    pair[1].max
+                );
+            }
+        }
+        let region = match &self.roi {
+            Some(v) => {
+                let roi = Roi {
+                    x0: v[0],
+                    y0: v[1],
+                    x1: v[2],
+                    y1: v[3],
+                };
+                if !(roi.x1 > roi.x0 && roi.y1 > roi.y0) {
+                    bail!("--roi {v:?}: needs x0 < x1 and y0 < y1");
+                }
+                Region::Roi(roi)
+            }
+            None if self.no_mask => Region::Everything,
+            None => Region::LargestCluster,
+        };
+        let margin_px = self
+            .margin_px
+            .unwrap_or_else(|| detect::default_margin_px(&classes));
+        if !(margin_px >= 0.0 && margin_px.is_finite()) {
+            bail!("--margin-px {margin_px}: must be ≥ 0");
+        }
+        let tol_px = self.contact_tol_px;
+        if !(tol_px >= 0.0 && tol_px.is_finite()) {
+            bail!("--contact-tol-px {tol_px}: must be ≥ 0");
+        }
+        let calibration = match &self.calibration {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("{}: cannot read", path.display()))?;
+                let cal: Calibration = serde_json::from_str(&text)
+                    .with_context(|| format!("{}: not a calibration file", path.display()))?;
+                if !(cal.slope > 0.0 && cal.slope.is_finite() && cal.intercept.is_finite()) {
+                    bail!("{}: the calibration's slope must be > 0", path.display());
+                }
+                Some(cal)
+            }
+            None => None,
+        };
+        Ok(Settings {
+            classes,
+            region,
+            margin_px,
+            contacts: ContactRule {
+                tol_px,
+                g2_min: self.contact_g2_min,
+            },
+            calibration,
+        })
+    }
+}
+
+/// Picture file extensions looked for in folders.
+const EXTENSIONS: [&str; 5] = ["png", "jpg", "jpeg", "tif", "tiff"];
+
+fn is_picture(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
+}
+
+/// The pictures an argument names: a file, the pictures of a folder, or a glob's matches.
+fn expand(arg: &str) -> anyhow::Result<Vec<PathBuf>> {
+    let path = Path::new(arg);
+    if path.is_dir() {
+        let mut found: Vec<PathBuf> = std::fs::read_dir(path)
+            .with_context(|| format!("cannot list {arg}"))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_file() && is_picture(p))
+            .collect();
+        if found.is_empty() {
+            bail!("{arg}: no PNG, JPEG or TIFF pictures in this folder");
+        }
+        found.sort();
+        return Ok(found);
+    }
+    if path.exists() || !arg.contains(['*', '?', '[']) {
+        return Ok(vec![path.to_path_buf()]);
+    }
+    let mut found: Vec<PathBuf> = glob::glob(arg)
+        .with_context(|| format!("{arg}: not a valid pattern"))?
+        .filter_map(Result::ok)
+        .filter(|p| p.is_file())
+        .collect();
+    if found.is_empty() {
+        bail!("{arg}: the pattern matches no file");
+    }
+    found.sort();
+    Ok(found)
+}
+
+/// The bright-field partner of `polar` by `pattern`.
+fn bright_path(polar: &Path, pattern: &str) -> PathBuf {
+    let stem = polar.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+    let ext = polar.extension().and_then(|s| s.to_str()).unwrap_or("");
+    let name = pattern.replace("{stem}", stem).replace("{ext}", ext);
+    let p = PathBuf::from(name);
+    if p.is_absolute() {
+        p
+    } else {
+        polar.parent().unwrap_or(Path::new("")).join(p)
+    }
+}
+
+/// The output folder of each picture: its stem, below the folders that set it apart from the
+/// others (nothing when all share one folder).
+fn output_names(pictures: &[PathBuf]) -> Vec<PathBuf> {
+    let parents: Vec<Vec<_>> = pictures
+        .iter()
+        .map(|p| {
+            p.parent()
+                .map(|d| d.components().collect())
+                .unwrap_or_default()
+        })
+        .collect();
+    let common = (0..)
+        .take_while(|&k| {
+            parents
+                .iter()
+                .all(|p| p.get(k).is_some() && p.get(k) == parents[0].get(k))
+        })
+        .count();
+    pictures
+        .iter()
+        .zip(&parents)
+        .map(|(p, parent)| {
+            let mut name: PathBuf = parent[common..].iter().collect();
+            name.push(p.file_stem().unwrap_or_default());
+            name
+        })
+        .collect()
+}
+
+/// Analyses one picture and writes its frame folder.
+fn process(
+    polar: &Path,
+    bright: Option<&Path>,
+    target: &Path,
+    args: &DetectArgs,
+    settings: &Settings,
+) -> anyhow::Result<(usize, usize)> {
+    let polar_image = input::read(polar)?;
+    let stress = input::channel(&polar_image, args.stress_channel.unwrap_or(args.channel));
+    let detect_on = match bright {
+        Some(b) => {
+            let image = input::read(b)?;
+            if (image.width(), image.height()) != (polar_image.width(), polar_image.height()) {
+                bail!(
+                    "{} is {} × {} pixels but its bright-field image {} is {} × {}",
+                    polar.display(),
+                    polar_image.width(),
+                    polar_image.height(),
+                    b.display(),
+                    image.width(),
+                    image.height()
+                );
+            }
+            input::channel(&image, args.channel)
+        }
+        None => input::channel(&polar_image, args.channel),
+    };
+    let mut describe = serde_json::Map::new();
+    describe.insert("image".into(), json!(polar.display().to_string()));
+    describe.insert(
+        "bright_image".into(),
+        json!(bright.map(|b| b.display().to_string())),
+    );
+    describe.insert(
+        "detection".into(),
+        json!({
+            "radius_px": settings.classes.iter().map(|c| [c.min, c.max]).collect::<Vec<_>>(),
+            "channel": args.channel,
+            "stress_channel": args.stress_channel.unwrap_or(args.channel),
+            "margin_px": settings.margin_px,
+            "contacts": settings.contacts,
+            "calibration": args.calibration.as_ref().map(|p| p.display().to_string()),
+        }),
+    );
+    let analysed = detect::analyse(&detect_on, &stress, settings, describe)
+        .with_context(|| polar.display().to_string())?;
+    let out = OutputDir::new(target)?;
+    analysed
+        .frame
+        .write(&out.path().join("frame"))
+        .context("cannot write the frame")?;
+    // The frame's files go to the top of the folder, beside the overlay.
+    for entry in std::fs::read_dir(out.path().join("frame"))? {
+        let entry = entry?;
+        std::fs::rename(entry.path(), out.path().join(entry.file_name()))?;
+    }
+    std::fs::remove_dir(out.path().join("frame"))?;
+    write_rejected(&analysed.detection, &out.path().join("rejected.csv"))?;
+    overlay::draw(
+        &detect_on,
+        &analysed.detection,
+        &analysed.contacts,
+        &analysed.frame.meta.domain,
+    )
+    .save(out.path().join("overlay.png"))
+    .context("cannot write overlay.png")?;
+    out.commit()?;
+    Ok((analysed.detection.disks.len(), analysed.contacts.len()))
+}
+
+/// Writes the circles left out, with the reason, as CSV (x, y, r in pixels).
+fn write_rejected(detection: &crate::detect::disks::Detection, path: &Path) -> anyhow::Result<()> {
+    let mut w =
+        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    w.write_record(["x", "y", "r", "reason"])?;
+    for r in &detection.rejected {
+        let reason = serde_json::to_value(r.reason)?;
+        w.write_record([
+            format!("{:.3}", r.circle.x),
+            format!("{:.3}", r.circle.y),
+            format!("{:.3}", r.circle.r),
+            reason.as_str().unwrap_or_default().to_string(),
+        ])?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Runs `photonet detect`.
+pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
+    let settings = args.settings()?;
+    let mut failures: Vec<String> = Vec::new();
+    let mut pictures: Vec<PathBuf> = Vec::new();
+    for arg in &args.images {
+        match expand(arg) {
+            Ok(found) => pictures.extend(found),
+            Err(e) => failures.push(format!("{e:#}")),
+        }
+    }
+    pictures.sort();
+    pictures.dedup();
+    // A picture that is another's bright-field partner is not a polarized picture of its own.
+    let partners: Vec<Option<PathBuf>> = pictures
+        .iter()
+        .map(|p| args.bright.as_ref().map(|pat| bright_path(p, pat)))
+        .collect();
+    let polar: Vec<(PathBuf, Option<PathBuf>)> = pictures
+        .iter()
+        .zip(&partners)
+        .filter(|(p, _)| !partners.iter().any(|b| b.as_ref() == Some(*p)))
+        .map(|(p, b)| (p.clone(), b.clone().filter(|b| b.is_file())))
+        .collect();
+    let names = output_names(&polar.iter().map(|p| p.0.clone()).collect::<Vec<_>>());
+    let bar = progress::bar(polar.len(), "images");
+    let results: Vec<anyhow::Result<(usize, usize)>> = polar
+        .par_iter()
+        .zip(&names)
+        .map(|((p, b), name)| {
+            let r = process(p, b.as_deref(), &args.out.join(name), args, &settings);
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    let mut written = 0;
+    for ((p, b), r) in polar.iter().zip(results) {
+        match r {
+            Ok((disks, contacts)) => {
+                written += 1;
+                let on = b
+                    .as_ref()
+                    .map_or("itself".to_string(), |b| b.display().to_string());
+                println!(
+                    "{}: {disks} disks (detected on {on}), {contacts} contacts",
+                    p.display()
+                );
+            }
+            Err(e) => failures.push(format!("{e:#}")),
+        }
+    }
+    println!("wrote {written} frames under {}", args.out.display());
+    if !failures.is_empty() {
+        for f in &failures {
+            eprintln!("error: {f}");
+        }
+        bail!("{} of the inputs failed", failures.len());
+    }
+    Ok(())
+}

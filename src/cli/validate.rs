@@ -1,0 +1,167 @@
+//! `photonet validate`: the image pipeline against rendered packings with known truth.
+
+use crate::detect::validate::{self, Case, Metrics};
+use anyhow::Context;
+use clap::Args;
+use rayon::prelude::*;
+use std::path::PathBuf;
+
+/// Arguments of `photonet validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Resolutions, pixels per mean diameter.
+    #[arg(long, value_delimiter = ',', default_value = "20,40,60")]
+    pub px_per_d: Vec<f64>,
+    /// Size ratios: 1 is monodisperse, above 1 the bidisperse mixture.
+    #[arg(long, value_delimiter = ',', default_value = "1,1.4")]
+    pub size_ratio: Vec<f64>,
+    /// Wall length of the simulated packings, mean diameters.
+    #[arg(long = "L", default_value_t = 16)]
+    pub l: usize,
+    /// Seed of packings and camera noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Fringes at the centre of a disk carrying the packing's mean force as a diametral pair
+    /// (the material's fringe value; more fringes saturate G² sooner at low resolution).
+    #[arg(long, default_value_t = 0.5)]
+    pub fringes: f64,
+    /// Also write every figure to this JSON file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// The targets a case must meet.
+pub struct Targets;
+
+impl Targets {
+    /// Detection recall and precision.
+    pub const DETECTION: f64 = 0.995;
+    /// Centre RMS error, pixels.
+    pub const CENTRE_PX: f64 = 0.25;
+    /// Radius RMS error, pixels.
+    pub const RADIUS_PX: f64 = 0.3;
+    /// Spearman correlation of G² and force in the linear range.
+    pub const SPEARMAN: f64 = 0.95;
+    /// Contact recall and precision.
+    pub const CONTACTS: f64 = 0.95;
+}
+
+/// Which targets `m` misses.
+pub fn misses(m: &Metrics) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut check = |ok: bool, what: String| {
+        if !ok {
+            out.push(what);
+        }
+    };
+    check(
+        m.recall >= Targets::DETECTION,
+        format!("recall {:.4}", m.recall),
+    );
+    check(
+        m.precision >= Targets::DETECTION,
+        format!("precision {:.4}", m.precision),
+    );
+    check(
+        m.centre_rms_px <= Targets::CENTRE_PX,
+        format!("centre RMS {:.3} px", m.centre_rms_px),
+    );
+    check(
+        m.radius_rms_px <= Targets::RADIUS_PX,
+        format!("radius RMS {:.3} px", m.radius_rms_px),
+    );
+    check(
+        m.spearman >= Targets::SPEARMAN,
+        format!("Spearman {:.3}", m.spearman),
+    );
+    check(
+        m.contact_recall >= Targets::CONTACTS,
+        format!("contact recall {:.3}", m.contact_recall),
+    );
+    check(
+        m.contact_precision >= Targets::CONTACTS,
+        format!("contact precision {:.3}", m.contact_precision),
+    );
+    out
+}
+
+/// Runs every case and prints the report; fails when a case misses a target.
+pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
+    if !(args.fringes > 0.0 && args.fringes.is_finite()) {
+        anyhow::bail!("--fringes {}: must be > 0", args.fringes);
+    }
+    let cases: Vec<Case> = args
+        .size_ratio
+        .iter()
+        .flat_map(|&q| {
+            args.px_per_d.iter().map(move |&s| Case {
+                px_per_d: s,
+                size_ratio: q,
+                l: args.l,
+                seed: args.seed,
+                fringes: args.fringes,
+            })
+        })
+        .collect();
+    let results: Vec<Metrics> = cases
+        .par_iter()
+        .map(|c| {
+            validate::run_case(c)
+                .with_context(|| format!("case {} px/d, size ratio {}", c.px_per_d, c.size_ratio))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    println!(
+        "{:>5} {:>5} {:>6} {:>8} {:>9} {:>8} {:>8} {:>8} {:>7} {:>7} {:>11} {:>11}",
+        "px/d",
+        "q",
+        "disks",
+        "recall",
+        "precision",
+        "centre",
+        "radius",
+        "Spearman",
+        "c.rec",
+        "c.prec",
+        "f_p t/i",
+        "S_max t/i"
+    );
+    let mut failed = 0;
+    for m in &results {
+        println!(
+            "{:>5} {:>5} {:>6} {:>8.4} {:>9.4} {:>8.3} {:>8.3} {:>8.3} {:>7.3} {:>7.3} {:>5.2}/{:<5.2} {:>5.1}/{:<5.1}",
+            m.case.px_per_d,
+            m.case.size_ratio,
+            m.true_disks,
+            m.recall,
+            m.precision,
+            m.centre_rms_px,
+            m.radius_rms_px,
+            m.spearman,
+            m.contact_recall,
+            m.contact_precision,
+            m.fp[0],
+            m.fp[1],
+            m.s_max[0],
+            m.s_max[1],
+        );
+        let miss = misses(m);
+        if !miss.is_empty() {
+            failed += 1;
+            println!("      misses: {}", miss.join(", "));
+        }
+    }
+    if let Some(path) = &args.out {
+        let json = serde_json::to_string_pretty(&results)?;
+        let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
+        let mut tmp = tempfile::NamedTempFile::new_in(dir.unwrap_or(std::path::Path::new(".")))?;
+        std::io::Write::write_all(&mut tmp, json.as_bytes())?;
+        tmp.persist(path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    if failed > 0 {
+        anyhow::bail!("{failed} of {} cases miss a target", results.len());
+    }
+    println!("all {} cases meet every target", results.len());
+    Ok(())
+}

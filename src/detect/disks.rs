@@ -1,0 +1,356 @@
+//! From an image to the disks of the packing: Hough candidates per size class, refinement,
+//! duplicates and overlaps resolved, the packing's region, disks cut by the image edge.
+
+use super::hough::{self, Circle};
+use super::refine::{self, Refined};
+use crate::stress::g2::GreyImage;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// A size class: radii in [min, max] pixels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RadiusRange {
+    /// Smallest radius, pixels.
+    pub min: f64,
+    /// Largest radius, pixels.
+    pub max: f64,
+}
+
+/// A rectangle in pixel coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Roi {
+    /// Left, pixels.
+    pub x0: f64,
+    /// Top, pixels.
+    pub y0: f64,
+    /// Right, pixels.
+    pub x1: f64,
+    /// Bottom, pixels.
+    pub y1: f64,
+}
+
+/// Where the packing is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Region {
+    /// Every disk found.
+    Everything,
+    /// Disks whose centre lies in this rectangle.
+    Roi(Roi),
+    /// The largest cluster of touching disks (the packing inside its container): lone disks
+    /// and circles found on the container or outside it are left out.
+    LargestCluster,
+}
+
+/// A disk of the packing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disk {
+    /// The refined circle, pixels.
+    pub circle: Circle,
+    /// Index of its size class.
+    pub class: usize,
+    /// Cut by the image edge (its G² covers the visible part only).
+    pub edge: bool,
+    /// Fraction of free rays that found the rim on the circle.
+    pub support: f64,
+}
+
+/// Why a circle was not kept.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Rejection {
+    /// Its rim was not found on enough rays, or the fit left the size class.
+    WeakRim,
+    /// The same disk as a better supported one.
+    Duplicate,
+    /// Overlaps a better supported disk by more than soft disks do.
+    Overlap,
+    /// Outside the region of interest or the packing.
+    Outside,
+}
+
+/// A circle that was found but not kept.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rejected {
+    /// The circle (refined where refinement succeeded).
+    pub circle: Circle,
+    /// Why.
+    pub reason: Rejection,
+}
+
+/// The disks of one image.
+#[derive(Clone, Debug, Default)]
+pub struct Detection {
+    /// Disks kept, in reading order (top to bottom, then left to right).
+    pub disks: Vec<Disk>,
+    /// Circles left out, with the reason.
+    pub rejected: Vec<Rejected>,
+}
+
+/// Smallest support (fraction of free rays on the rim) of a kept disk.
+pub const MIN_SUPPORT: f64 = 0.5;
+/// Smallest support of a candidate in the first pass, where contacts still hide part of the
+/// rim.
+const MIN_FIRST_SUPPORT: f64 = 0.5;
+/// A rim must fall at least this fraction of the image's typical rim steepness.
+const MIN_FALL_FRACTION: f64 = 0.25;
+/// Two circles closer than this fraction of the smaller radius are one disk.
+const DUPLICATE_FRACTION: f64 = 0.5;
+/// Two disks may overlap by at most this fraction of the smaller radius.
+const MAX_OVERLAP_FRACTION: f64 = 0.3;
+/// Disks closer than r_i + r_j + this fraction of the smaller radius are one cluster for
+/// [`Region::LargestCluster`].
+const CLUSTER_GAP_FRACTION: f64 = 0.3;
+
+/// Pairs (i, j), i < j, of circles whose centres are closer than `reach(i, j)`; a sweep over
+/// the circles sorted by x, since `reach` never exceeds `max_reach`.
+pub fn close_pairs(
+    circles: &[Circle],
+    max_reach: f64,
+    reach: impl Fn(usize, usize) -> f64,
+) -> Vec<(usize, usize)> {
+    let mut order: Vec<usize> = (0..circles.len()).collect();
+    order.sort_by(|&a, &b| circles[a].x.total_cmp(&circles[b].x));
+    let mut pairs = Vec::new();
+    for (k, &a) in order.iter().enumerate() {
+        for &b in &order[k + 1..] {
+            if circles[b].x - circles[a].x >= max_reach {
+                break;
+            }
+            let d = (circles[a].x - circles[b].x).hypot(circles[a].y - circles[b].y);
+            if d < reach(a, b) {
+                pairs.push((a.min(b), a.max(b)));
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs
+}
+
+/// For each circle, the others within `reach` of touching it.
+fn neighbour_lists(circles: &[Circle], slack: f64) -> Vec<Vec<Circle>> {
+    let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
+    let mut lists = vec![Vec::new(); circles.len()];
+    for (a, b) in close_pairs(circles, 2.0 * max_r + slack, |a, b| {
+        circles[a].r + circles[b].r + slack
+    }) {
+        lists[a].push(circles[b]);
+        lists[b].push(circles[a]);
+    }
+    lists
+}
+
+/// The typical steepness of a rim: the median fall over the rays of up to 200 candidates.
+fn rim_contrast(image: &GreyImage, candidates: &[Circle]) -> f64 {
+    let step = (candidates.len() / 200).max(1);
+    let mut falls: Vec<f64> = candidates
+        .iter()
+        .step_by(step)
+        .flat_map(|&c| refine::rim_falls(image, c, 32))
+        .collect();
+    if falls.is_empty() {
+        return 0.0;
+    }
+    falls.sort_unstable_by(f64::total_cmp);
+    falls[falls.len() / 2]
+}
+
+/// Refines every circle with the others as neighbours.
+fn refine_all(image: &GreyImage, circles: &[Circle], min_fall: f64) -> Vec<Option<Refined>> {
+    let slack = 0.5 * circles.iter().map(|c| c.r).fold(f64::INFINITY, f64::min);
+    let neighbours = neighbour_lists(circles, slack.max(1.0));
+    circles
+        .par_iter()
+        .zip(neighbours.par_iter())
+        .map(|(&c, n)| refine::refine(image, c, n, min_fall))
+        .collect()
+}
+
+/// The first refinement of a Hough candidate, on its own (candidates include duplicates and
+/// circles in the gaps, useless as neighbours; the robust fit discounts the rim points near
+/// contacts). The accumulator can place the centre of a small disk a quarter radius off, where
+/// the rays' search window misses part of the rim, so a candidate that fails is tried again
+/// from the class's middle radius at its centre and a quarter radius to each side.
+fn first_pass(
+    image: &GreyImage,
+    c: Circle,
+    range: RadiusRange,
+    min_fall: f64,
+) -> Result<Refined, Option<Refined>> {
+    let accept = |r: &Refined| {
+        r.support >= MIN_FIRST_SUPPORT
+            && r.circle.r >= 0.9 * range.min
+            && r.circle.r <= 1.1 * range.max
+    };
+    let middle = 0.5 * (range.min + range.max);
+    let shift = 0.25 * middle;
+    let starts = [
+        c,
+        Circle { r: middle, ..c },
+        Circle {
+            x: c.x + shift,
+            r: middle,
+            ..c
+        },
+        Circle {
+            x: c.x - shift,
+            r: middle,
+            ..c
+        },
+        Circle {
+            y: c.y + shift,
+            r: middle,
+            ..c
+        },
+        Circle {
+            y: c.y - shift,
+            r: middle,
+            ..c
+        },
+    ];
+    let mut first = None;
+    for start in starts {
+        let refined = refine::refine(image, start, &[], min_fall);
+        match refined {
+            Some(r) if accept(&r) => return Ok(r),
+            _ => first = first.or(refined),
+        }
+    }
+    Err(first)
+}
+
+/// Finds the disks of `image` in the size `classes` within `region`.
+pub fn detect(
+    image: &GreyImage,
+    classes: &[RadiusRange],
+    region: Region,
+) -> anyhow::Result<Detection> {
+    let mut candidates: Vec<(Circle, usize)> = Vec::new();
+    for (k, class) in classes.iter().enumerate() {
+        candidates.extend(
+            hough::find_circles(image, class.min, class.max)?
+                .into_iter()
+                .map(|c| (c, k)),
+        );
+    }
+    let circles: Vec<Circle> = candidates.iter().map(|c| c.0).collect();
+    let min_fall = MIN_FALL_FRACTION * rim_contrast(image, &circles);
+    let mut out = Detection::default();
+    if min_fall <= 0.0 {
+        return Ok(out);
+    }
+    let first: Vec<Result<Refined, Option<Refined>>> = candidates
+        .par_iter()
+        .map(|&(c, class)| first_pass(image, c, classes[class], min_fall))
+        .collect();
+    let mut kept: Vec<(Refined, usize)> = Vec::new();
+    for ((c, class), refined) in candidates.iter().zip(first) {
+        match refined {
+            Ok(r) => kept.push((r, *class)),
+            Err(failed) => out.rejected.push(Rejected {
+                circle: failed.map_or(*c, |r| r.circle),
+                reason: Rejection::WeakRim,
+            }),
+        }
+    }
+    // Duplicates and impossible overlaps: the better supported circle wins.
+    kept.sort_by(|a, b| b.0.support.total_cmp(&a.0.support));
+    let mut accepted: Vec<(Refined, usize)> = Vec::new();
+    for (r, class) in kept {
+        let c = r.circle;
+        let clash = accepted.iter().find_map(|(a, _)| {
+            let d = (a.circle.x - c.x).hypot(a.circle.y - c.y);
+            let small = a.circle.r.min(c.r);
+            if d < DUPLICATE_FRACTION * small {
+                Some(Rejection::Duplicate)
+            } else if d < a.circle.r + c.r - MAX_OVERLAP_FRACTION * small {
+                Some(Rejection::Overlap)
+            } else {
+                None
+            }
+        });
+        match clash {
+            Some(reason) => out.rejected.push(Rejected { circle: c, reason }),
+            None => accepted.push((r, class)),
+        }
+    }
+    // Second pass: refine again against the clean set of neighbours.
+    let clean: Vec<Circle> = accepted.iter().map(|a| a.0.circle).collect();
+    let mut disks: Vec<Disk> = Vec::new();
+    for ((first, class), again) in accepted.iter().zip(refine_all(image, &clean, min_fall)) {
+        let r = again.filter(|r| r.support >= MIN_SUPPORT).unwrap_or(*first);
+        disks.push(Disk {
+            circle: r.circle,
+            class: *class,
+            edge: false,
+            support: r.support,
+        });
+    }
+    let inside = region_mask(&disks, region);
+    for (disk, keep) in disks.into_iter().zip(inside) {
+        if keep {
+            out.disks.push(disk);
+        } else {
+            out.rejected.push(Rejected {
+                circle: disk.circle,
+                reason: Rejection::Outside,
+            });
+        }
+    }
+    for d in out.disks.iter_mut() {
+        let c = d.circle;
+        d.edge = c.x - c.r < 0.5
+            || c.y - c.r < 0.5
+            || c.x + c.r > image.width as f64 - 0.5
+            || c.y + c.r > image.height as f64 - 0.5;
+    }
+    out.disks.sort_by(|a, b| {
+        (a.circle.y.round(), a.circle.x)
+            .partial_cmp(&(b.circle.y.round(), b.circle.x))
+            .unwrap()
+    });
+    Ok(out)
+}
+
+/// Which disks lie in `region`.
+fn region_mask(disks: &[Disk], region: Region) -> Vec<bool> {
+    match region {
+        Region::Everything => vec![true; disks.len()],
+        Region::Roi(roi) => disks
+            .iter()
+            .map(|d| {
+                let c = d.circle;
+                c.x >= roi.x0 && c.x < roi.x1 && c.y >= roi.y0 && c.y < roi.y1
+            })
+            .collect(),
+        Region::LargestCluster => {
+            let circles: Vec<Circle> = disks.iter().map(|d| d.circle).collect();
+            let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
+            let mut root: Vec<usize> = (0..circles.len()).collect();
+            fn find(root: &mut [usize], mut a: usize) -> usize {
+                while root[a] != a {
+                    root[a] = root[root[a]];
+                    a = root[a];
+                }
+                a
+            }
+            let reach = |a: usize, b: usize| {
+                circles[a].r + circles[b].r + CLUSTER_GAP_FRACTION * circles[a].r.min(circles[b].r)
+            };
+            for (a, b) in close_pairs(&circles, (2.0 + CLUSTER_GAP_FRACTION) * max_r, reach) {
+                let (ra, rb) = (find(&mut root, a), find(&mut root, b));
+                root[ra] = rb;
+            }
+            let mut size = vec![0usize; circles.len()];
+            for k in 0..circles.len() {
+                let r = find(&mut root, k);
+                size[r] += 1;
+            }
+            let Some(biggest) = (0..circles.len()).max_by_key(|&k| size[k]) else {
+                return Vec::new();
+            };
+            (0..circles.len())
+                .map(|k| find(&mut root, k) == biggest)
+                .collect()
+        }
+    }
+}

@@ -1,0 +1,115 @@
+//! Candidate disks from OpenCV's Hough circle transform — the only module that touches OpenCV;
+//! it takes a [`GreyImage`] and gives back photonet [`Circle`]s.
+//!
+//! Touching disks are the normal case in a packing, and OpenCV's defaults (Canny edges of the
+//! raw picture, an accumulator threshold of 100, one accumulator cell per pixel, no radius
+//! range) find few of them: between touching disks the rim shows only as a thin dark wedge,
+//! pixel noise inside bright disks makes Canny edges of its own, and the votes of a rim that is
+//! cut by contacts scatter over several cells. What works on packings (tried on rendered
+//! packings at 20 to 63 px per diameter, see `photonet validate`):
+//!
+//! * **Binarize against the local mean.** A pixel is foreground when it is brighter than the
+//!   box-filtered mean over a window of two largest diameters. In a packing that mean lies
+//!   between the disk and gap levels and follows uneven lighting, and a thin gap, darker than
+//!   its surroundings, stays background. Noise inside a disk never crosses the threshold, so
+//!   Canny sees only the disks' outlines.
+//! * **Smooth the mask** with a Gaussian of σ = 1 px, so Canny's Sobel gradients point along
+//!   the radius (a raw binary step gives quantized directions and scattered votes).
+//! * **`HOUGH_GRADIENT` with dp = 2.** Each edge pixel votes along its gradient only inside
+//!   [r_min, r_max]; a rim cut by contacts still concentrates its votes when the accumulator has
+//!   half the image's resolution. (`HOUGH_GRADIENT_ALT` needs whole contours and found no disk
+//!   in a packing.) The centre is then refined to sub-pixel accuracy by [`super::refine`], so
+//!   the coarse accumulator costs nothing in accuracy.
+//! * **Low thresholds.** Canny's high threshold is 100 on the smoothed 0/255 mask (every
+//!   outline passes); the accumulator threshold is 0.15 × 2π r_min; the minimum centre
+//!   distance is r_min/2. Every disk must become a candidate. The extra candidates (circles in
+//!   the gaps, a disk found twice) are rejected by the rim check of the refinement and by the
+//!   duplicate rule in [`super::disks`].
+//!
+//! The mask needs disks brighter than the gaps: a bright-field image, or a polarized one whose
+//! disks glow more than the background.
+
+use crate::stress::g2::GreyImage;
+use anyhow::Context;
+use opencv::core::{self, Mat, Vector};
+use opencv::imgproc;
+
+/// A circle in pixel coordinates (pixel (c, r) has its centre at (c + ½, r + ½)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Circle {
+    /// Centre, pixels.
+    pub x: f64,
+    /// Centre, pixels (down).
+    pub y: f64,
+    /// Radius, pixels.
+    pub r: f64,
+}
+
+/// Canny high threshold on the smoothed 0/255 mask.
+const CANNY_HIGH: f64 = 100.0;
+/// Accumulator threshold as a fraction of the rim length 2π r_min.
+const VOTE_FRACTION: f64 = 0.15;
+/// Inverse accumulator resolution.
+const DP: f64 = 2.0;
+/// Minimum centre distance, in r_min.
+const MIN_DISTANCE: f64 = 0.5;
+/// Window of the local mean, in largest diameters.
+const MEAN_WINDOW_DIAMETERS: f64 = 2.0;
+/// Smoothing of the mask, pixels.
+const MASK_SIGMA_PX: f64 = 1.0;
+
+/// The 8-bit image the transform sees: the foreground mask against the local mean, smoothed.
+fn prepare(image: &GreyImage, r_max: f64) -> opencv::Result<Mat> {
+    let raw = Mat::new_rows_cols_with_data(image.height as i32, image.width as i32, &image.data)?;
+    let window = ((MEAN_WINDOW_DIAMETERS * 2.0 * r_max) as i32).max(3) | 1;
+    let mut mean = Mat::default();
+    imgproc::box_filter(
+        &raw,
+        &mut mean,
+        core::CV_32F,
+        core::Size::new(window, window),
+        core::Point::new(-1, -1),
+        true,
+        core::BORDER_REFLECT,
+    )?;
+    let mut mask = Mat::default();
+    core::compare(&raw, &mean, &mut mask, core::CMP_GT)?;
+    let mut smooth = Mat::default();
+    imgproc::gaussian_blur(
+        &mask,
+        &mut smooth,
+        core::Size::new(0, 0),
+        MASK_SIGMA_PX,
+        MASK_SIGMA_PX,
+        core::BORDER_REFLECT,
+    )?;
+    Ok(smooth)
+}
+
+/// Candidate circles with radii in [r_min, r_max] pixels.
+pub fn find_circles(image: &GreyImage, r_min: f64, r_max: f64) -> anyhow::Result<Vec<Circle>> {
+    let run = || -> opencv::Result<Vec<Circle>> {
+        let prepared = prepare(image, r_max)?;
+        let mut found = Vector::<core::Vec3f>::new();
+        imgproc::hough_circles(
+            &prepared,
+            &mut found,
+            imgproc::HOUGH_GRADIENT,
+            DP,
+            MIN_DISTANCE * r_min,
+            CANNY_HIGH,
+            (VOTE_FRACTION * 2.0 * std::f64::consts::PI * r_min).max(4.0),
+            r_min.floor() as i32,
+            r_max.ceil() as i32,
+        )?;
+        Ok(found
+            .iter()
+            .map(|c| Circle {
+                x: c[0] as f64 + 0.5,
+                y: c[1] as f64 + 0.5,
+                r: c[2] as f64,
+            })
+            .collect())
+    };
+    run().context("OpenCV HoughCircles failed")
+}

@@ -1,0 +1,226 @@
+//! The image pipeline: a picture of a packing → disks → G² per disk → contacts → a frame.
+//!
+//! * [`input`]: decoding PNG/JPEG/TIFF pictures, one channel at a time.
+//! * [`hough`]: candidate circles from OpenCV's Hough transform (the only OpenCV code).
+//! * [`refine`]: sub-pixel rim location and a robust circle fit.
+//! * [`disks`]: size classes, duplicates and overlaps, the packing's region, edge flags.
+//! * [`contacts`]: the contact graph and the disks touching the container.
+//! * [`overlay`]: the picture to check it all by eye.
+//! * [`validate`]: the pipeline against rendered packings whose truth is known.
+
+pub mod contacts;
+pub mod disks;
+pub mod hough;
+pub mod input;
+pub mod overlay;
+pub mod refine;
+pub mod validate;
+
+use crate::frame::{Column, Contacts, Domain, Frame, FrameMeta, Source, Units, WallContacts};
+use crate::stress::calibration::Calibration;
+use crate::stress::g2::GreyImage;
+use anyhow::bail;
+use contacts::{Contact, ContactRule};
+use disks::{Detection, RadiusRange, Region};
+use serde_json::{json, Value};
+
+/// The default G² margin: 2.5% of the smallest class's middle diameter, at least 1 px.
+pub fn default_margin_px(classes: &[RadiusRange]) -> f64 {
+    let smallest = classes
+        .iter()
+        .map(|c| c.min + c.max)
+        .fold(f64::INFINITY, f64::min);
+    (0.025 * smallest).max(1.0)
+}
+
+/// Everything `photonet detect` decides, apart from the files.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// Size classes (one for a monodisperse packing, two for a bidisperse one).
+    pub classes: Vec<RadiusRange>,
+    /// Where the packing is.
+    pub region: Region,
+    /// Pixels next to the rim left out of each disk's G².
+    pub margin_px: f64,
+    /// The contact rule.
+    pub contacts: ContactRule,
+    /// G² → force, when calibrated.
+    pub calibration: Option<Calibration>,
+}
+
+/// One analysed picture.
+#[derive(Clone, Debug)]
+pub struct Analysed {
+    /// The disks and what was left out.
+    pub detection: Detection,
+    /// G² of each disk, (full scale)² per px².
+    pub g2: Vec<f64>,
+    /// Contacts between disks.
+    pub contacts: Vec<Contact>,
+    /// The frame (pixel units, y down).
+    pub frame: Frame,
+}
+
+/// Runs the pipeline on a detection image and the stress (polarized) image of the same
+/// packing; `describe` goes into frame.json (the source files and settings).
+pub fn analyse(
+    detect_on: &GreyImage,
+    stress: &GreyImage,
+    settings: &Settings,
+    describe: serde_json::Map<String, Value>,
+) -> anyhow::Result<Analysed> {
+    if (detect_on.width, detect_on.height) != (stress.width, stress.height) {
+        bail!(
+            "the detection image is {} × {} pixels but the stress image {} × {}",
+            detect_on.width,
+            detect_on.height,
+            stress.width,
+            stress.height
+        );
+    }
+    let detection = disks::detect(detect_on, &settings.classes, settings.region)?;
+    if detection.disks.is_empty() {
+        let ranges: Vec<String> = settings
+            .classes
+            .iter()
+            .map(|c| format!("{}:{}", c.min, c.max))
+            .collect();
+        bail!(
+            "no disks found (radius range {} px; {} candidate circles rejected)",
+            ranges.join(", "),
+            detection.rejected.len()
+        );
+    }
+    let g2: Vec<f64> = detection
+        .disks
+        .iter()
+        .map(|d| {
+            let c = d.circle;
+            stress
+                .mean_g2_within(c.x, c.y, c.r - settings.margin_px)
+                .unwrap_or(0.0)
+        })
+        .collect();
+    let contacts = contacts::contacts(&detection.disks, stress, settings.contacts);
+    let frame = to_frame(&detection, &g2, &contacts, settings, describe);
+    Ok(Analysed {
+        detection,
+        g2,
+        contacts,
+        frame,
+    })
+}
+
+/// The packing's domain: the region of interest, or the bounding box of the disks.
+fn domain(detection: &Detection, region: Region) -> Domain {
+    if let Region::Roi(r) = region {
+        return Domain {
+            x0: r.x0,
+            y0: r.y0,
+            x1: r.x1,
+            y1: r.y1,
+        };
+    }
+    let mut d = Domain {
+        x0: f64::INFINITY,
+        y0: f64::INFINITY,
+        x1: f64::NEG_INFINITY,
+        y1: f64::NEG_INFINITY,
+    };
+    for disk in &detection.disks {
+        let c = disk.circle;
+        d.x0 = d.x0.min(c.x - c.r);
+        d.y0 = d.y0.min(c.y - c.r);
+        d.x1 = d.x1.max(c.x + c.r);
+        d.y1 = d.y1.max(c.y + c.r);
+    }
+    d
+}
+
+fn to_frame(
+    detection: &Detection,
+    g2: &[f64],
+    found: &[Contact],
+    settings: &Settings,
+    describe: serde_json::Map<String, Value>,
+) -> Frame {
+    let domain = domain(detection, settings.region);
+    let mut meta = FrameMeta::new(Source::Image, Units::Pixels, domain);
+    let area: f64 = detection
+        .disks
+        .iter()
+        .map(|d| std::f64::consts::PI * d.circle.r * d.circle.r)
+        .sum();
+    meta.extra = describe;
+    meta.extra
+        .insert("area_fraction".into(), json!(area / domain.area()));
+    meta.extra.insert(
+        "contact_forces".into(),
+        json!("not measured: fn = ft = 0 in contacts.csv and walls.csv"),
+    );
+    let count = |reason| {
+        detection
+            .rejected
+            .iter()
+            .filter(|r| r.reason == reason)
+            .count()
+    };
+    meta.extra.insert(
+        "rejected".into(),
+        json!({
+            "weak_rim": count(disks::Rejection::WeakRim),
+            "duplicate": count(disks::Rejection::Duplicate),
+            "overlap": count(disks::Rejection::Overlap),
+            "outside": count(disks::Rejection::Outside),
+        }),
+    );
+    let mut particles = crate::frame::Particles::default();
+    let mut saturated = Vec::new();
+    for (k, (d, &g)) in detection.disks.iter().zip(g2).enumerate() {
+        let force = match &settings.calibration {
+            Some(cal) => {
+                let (force, beyond) = cal.force(g, d.circle.r);
+                saturated.push(f64::from(beyond));
+                force
+            }
+            None => g,
+        };
+        particles.push(k as u64, d.circle.x, d.circle.y, d.circle.r, force);
+    }
+    let column = |name: &str, values: Vec<f64>| Column {
+        name: name.to_string(),
+        values,
+    };
+    let disks = &detection.disks;
+    particles.extra = vec![
+        column("g2", g2.to_vec()),
+        column("class", disks.iter().map(|d| d.class as f64).collect()),
+        column("edge", disks.iter().map(|d| f64::from(d.edge)).collect()),
+        column("support", disks.iter().map(|d| d.support).collect()),
+    ];
+    if settings.calibration.is_some() {
+        particles.extra.push(column("saturated", saturated));
+    }
+    let mut contacts = Contacts::default();
+    for c in found {
+        contacts.push(c.i, c.j, 0.0, 0.0);
+    }
+    contacts.extra = vec![
+        column("cx", found.iter().map(|c| c.x).collect()),
+        column("cy", found.iter().map(|c| c.y).collect()),
+        column("g2", found.iter().map(|c| c.g2).collect()),
+    ];
+    let mut walls = WallContacts::default();
+    for (k, wall) in contacts::wall_contacts(disks, &domain, settings.contacts.tol_px) {
+        walls.particle.push(k);
+        walls.wall.push(wall);
+        walls.normal.push(0.0);
+        walls.tangential.push(0.0);
+    }
+    Frame {
+        meta,
+        particles,
+        contacts,
+        walls: Some(walls),
+    }
+}

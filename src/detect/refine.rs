@@ -1,0 +1,293 @@
+//! Sub-pixel refinement of a candidate circle: rim points located along rays, rays that face a
+//! neighbour left out, then a robust circle fit.
+//!
+//! Along each ray from the candidate centre the intensity is sampled (bilinear, every ½ px)
+//! across the expected rim; the rim is where it falls fastest outward (disks are brighter than
+//! the gaps between them), located to a fraction of a pixel by a parabola through the three
+//! steepest samples. Near a contact the gap closes and the rim vanishes, so rays within
+//! α = √(2 px / r) (between 0.2 and 0.5 rad) of the direction of a touching neighbour are
+//! dropped: there the gap between two disks is narrower than about 2 px. The points are fitted
+//! by the algebraic (Kåsa) circle, then by geometric least squares with Tukey's biweight on the
+//! distance residuals (scale 1.4826 × MAD), so a ray that caught a fringe or a neighbour's rim
+//! carries no weight. Hand-written because no crate of ours does edge-point circle fitting; the
+//! 3 × 3 solves use nalgebra.
+
+use super::hough::Circle;
+use crate::stress::g2::GreyImage;
+use nalgebra::{Matrix3, Vector3};
+
+/// A refined circle and how well the image supports it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Refined {
+    /// The fitted circle.
+    pub circle: Circle,
+    /// Fraction of the rays not facing a neighbour that found a rim on the fitted circle.
+    pub support: f64,
+    /// Rays not facing a neighbour.
+    pub free_rays: usize,
+    /// Robust spread of the rim points about the circle, pixels.
+    pub residual_px: f64,
+}
+
+/// Tukey biweight tuning constant (95% efficiency for Gaussian residuals).
+const TUKEY_C: f64 = 4.685;
+/// Rim points this far off the fitted circle (pixels) do not count as support.
+const SUPPORT_TOLERANCE_PX: f64 = 1.0;
+
+/// Bilinear intensity at (x, y) in pixel coordinates (pixel centres at half-integers), or
+/// `None` outside the image.
+fn sample(image: &GreyImage, x: f64, y: f64) -> Option<f64> {
+    let (u, v) = (x - 0.5, y - 0.5);
+    if u < 0.0 || v < 0.0 {
+        return None;
+    }
+    let (c, r) = (u.floor() as usize, v.floor() as usize);
+    if c + 1 >= image.width || r + 1 >= image.height {
+        return None;
+    }
+    let (a, b) = (u - c as f64, v - r as f64);
+    let at = |cc: usize, rr: usize| image.data[rr * image.width + cc] as f64;
+    Some(
+        (1.0 - a) * (1.0 - b) * at(c, r)
+            + a * (1.0 - b) * at(c + 1, r)
+            + (1.0 - a) * b * at(c, r + 1)
+            + a * b * at(c + 1, r + 1),
+    )
+}
+
+/// The rim along the ray at angle `theta` from `c`: (distance from the centre, steepness of
+/// the fall in intensity per pixel), or `None` off the image or without a fall.
+fn rim_on_ray(image: &GreyImage, c: Circle, theta: f64) -> Option<(f64, f64)> {
+    const STEP: f64 = 0.5;
+    let half = (0.35 * c.r).max(3.0);
+    let (dx, dy) = (theta.cos(), theta.sin());
+    let n = (2.0 * half / STEP) as usize + 1;
+    let start = (c.r - half).max(1.0);
+    let mut values = Vec::with_capacity(n);
+    for k in 0..n {
+        let s = start + k as f64 * STEP;
+        values.push(sample(image, c.x + s * dx, c.y + s * dy)?);
+    }
+    // Fall over ±1 px (two steps each side) at every sample.
+    let fall: Vec<f64> = (0..n)
+        .map(|k| {
+            if k < 2 || k + 2 >= n {
+                f64::NEG_INFINITY
+            } else {
+                (values[k - 2] - values[k + 2]) / (4.0 * STEP)
+            }
+        })
+        .collect();
+    let (best, &peak) = fall.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
+    if peak <= 0.0 || best < 3 || best + 3 >= n {
+        return None;
+    }
+    let (fm, fp) = (fall[best - 1], fall[best + 1]);
+    let curvature = fm - 2.0 * peak + fp;
+    let offset = if curvature < 0.0 {
+        (0.5 * (fm - fp) / curvature).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    };
+    Some((start + (best as f64 + offset) * STEP, peak))
+}
+
+/// The algebraic circle through `points` (least squares of x² + y² + D x + E y + F = 0).
+fn kasa_fit(points: &[(f64, f64)]) -> Option<Circle> {
+    let mut a = Matrix3::<f64>::zeros();
+    let mut b = Vector3::<f64>::zeros();
+    for &(x, y) in points {
+        let row = Vector3::new(x, y, 1.0);
+        a += row * row.transpose();
+        b -= row * (x * x + y * y);
+    }
+    let sol = a.lu().solve(&b)?;
+    let (cx, cy) = (-sol[0] / 2.0, -sol[1] / 2.0);
+    let r2 = cx * cx + cy * cy - sol[2];
+    (r2 > 0.0).then(|| Circle {
+        x: cx,
+        y: cy,
+        r: r2.sqrt(),
+    })
+}
+
+/// Geometric circle fit with Tukey-biweight weights, from `start`; also returns the robust
+/// residual scale.
+fn robust_fit(points: &[(f64, f64)], start: Circle) -> Option<(Circle, f64)> {
+    let mut c = start;
+    let mut scale = 0.0;
+    for _ in 0..15 {
+        let residuals: Vec<f64> = points
+            .iter()
+            .map(|&(x, y)| ((x - c.x).powi(2) + (y - c.y).powi(2)).sqrt() - c.r)
+            .collect();
+        let mut abs: Vec<f64> = residuals.iter().map(|e| e.abs()).collect();
+        abs.sort_unstable_by(f64::total_cmp);
+        scale = (1.4826 * abs[abs.len() / 2]).max(0.05);
+        let mut jtj = Matrix3::<f64>::zeros();
+        let mut jte = Vector3::<f64>::zeros();
+        for (&(x, y), &e) in points.iter().zip(&residuals) {
+            let u = e / (TUKEY_C * scale);
+            if u.abs() >= 1.0 {
+                continue;
+            }
+            let w = (1.0 - u * u).powi(2);
+            let d = (e + c.r).max(1e-9);
+            let j = Vector3::new(-(x - c.x) / d, -(y - c.y) / d, -1.0);
+            jtj += w * j * j.transpose();
+            jte += w * j * e;
+        }
+        let delta = jtj.lu().solve(&(-jte))?;
+        c = Circle {
+            x: c.x + delta[0],
+            y: c.y + delta[1],
+            r: c.r + delta[2],
+        };
+        if delta.norm() < 1e-4 {
+            break;
+        }
+    }
+    (c.r > 0.0 && c.x.is_finite() && c.y.is_finite()).then_some((c, scale))
+}
+
+/// Refines `start` against `image`; `neighbours` are the nearby circles (the candidate itself
+/// excluded) and `min_fall` the steepness a rim must reach to count.
+pub fn refine(
+    image: &GreyImage,
+    start: Circle,
+    neighbours: &[Circle],
+    min_fall: f64,
+) -> Option<Refined> {
+    let alpha = (2.0 / start.r).sqrt().clamp(0.2, 0.5);
+    let facing: Vec<f64> = neighbours
+        .iter()
+        .filter(|n| {
+            let d = ((n.x - start.x).powi(2) + (n.y - start.y).powi(2)).sqrt();
+            d < start.r + n.r + 0.25 * start.r.min(n.r)
+        })
+        .map(|n| (n.y - start.y).atan2(n.x - start.x))
+        .collect();
+    let rays = ((2.0 * std::f64::consts::PI * start.r / 1.5).round() as usize).clamp(24, 240);
+    let mut c = start;
+    let mut result = None;
+    for _pass in 0..3 {
+        let mut points = Vec::with_capacity(rays);
+        let mut free = 0;
+        for k in 0..rays {
+            let theta = 2.0 * std::f64::consts::PI * k as f64 / rays as f64;
+            let blocked = facing.iter().any(|&phi| {
+                let d = (theta - phi).rem_euclid(2.0 * std::f64::consts::PI);
+                d.min(2.0 * std::f64::consts::PI - d) < alpha
+            });
+            if blocked {
+                continue;
+            }
+            free += 1;
+            if let Some((s, fall)) = rim_on_ray(image, c, theta) {
+                if fall >= min_fall {
+                    points.push((c.x + s * theta.cos(), c.y + s * theta.sin()));
+                }
+            }
+        }
+        if points.len() < 6 {
+            return None;
+        }
+        let (fit, scale) = robust_fit(&points, kasa_fit(&points).unwrap_or(c))?;
+        if (fit.r - start.r).abs() > 0.35 * start.r
+            || ((fit.x - start.x).powi(2) + (fit.y - start.y).powi(2)).sqrt() > 0.35 * start.r
+        {
+            return None;
+        }
+        let on_rim = points
+            .iter()
+            .filter(|&&(x, y)| {
+                (((x - fit.x).powi(2) + (y - fit.y).powi(2)).sqrt() - fit.r).abs()
+                    <= SUPPORT_TOLERANCE_PX
+            })
+            .count();
+        c = fit;
+        result = Some(Refined {
+            circle: fit,
+            support: on_rim as f64 / free.max(1) as f64,
+            free_rays: free,
+            residual_px: scale,
+        });
+    }
+    result
+}
+
+/// The steepest fall found on each of `rays` rays of `c` (for the image's rim contrast).
+pub fn rim_falls(image: &GreyImage, c: Circle, rays: usize) -> Vec<f64> {
+    (0..rays)
+        .filter_map(|k| {
+            let theta = 2.0 * std::f64::consts::PI * k as f64 / rays as f64;
+            rim_on_ray(image, c, theta).map(|(_, fall)| fall)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bright disk of radius `r` at (x, y) on a dark background, each pixel the covered
+    /// fraction measured on a 16 × 16 sub-grid.
+    fn disk_image(w: usize, h: usize, x: f64, y: f64, r: f64) -> GreyImage {
+        let mut data = vec![0f32; w * h];
+        for row in 0..h {
+            for col in 0..w {
+                let mut inside = 0;
+                for a in 0..16 {
+                    for b in 0..16 {
+                        let px = col as f64 + (b as f64 + 0.5) / 16.0;
+                        let py = row as f64 + (a as f64 + 0.5) / 16.0;
+                        if (px - x).powi(2) + (py - y).powi(2) <= r * r {
+                            inside += 1;
+                        }
+                    }
+                }
+                data[row * w + col] = 0.1 + 0.7 * inside as f32 / 256.0;
+            }
+        }
+        GreyImage {
+            width: w,
+            height: h,
+            data,
+        }
+    }
+
+    #[test]
+    fn a_sharp_disk_is_located_to_a_few_hundredths_of_a_pixel() {
+        let truth = Circle {
+            x: 31.37,
+            y: 28.81,
+            r: 12.23,
+        };
+        let image = disk_image(64, 60, truth.x, truth.y, truth.r);
+        let start = Circle {
+            x: 32.0,
+            y: 28.0,
+            r: 13.0,
+        };
+        let fit = refine(&image, start, &[], 0.05).expect("refines");
+        assert!((fit.circle.x - truth.x).abs() < 0.03, "{fit:?}");
+        assert!((fit.circle.y - truth.y).abs() < 0.03, "{fit:?}");
+        assert!((fit.circle.r - truth.r).abs() < 0.05, "{fit:?}");
+        assert!(fit.support > 0.95);
+    }
+
+    #[test]
+    fn a_flat_image_has_no_rim() {
+        let image = GreyImage {
+            width: 40,
+            height: 40,
+            data: vec![0.5; 1600],
+        };
+        let start = Circle {
+            x: 20.0,
+            y: 20.0,
+            r: 8.0,
+        };
+        assert!(refine(&image, start, &[], 0.01).is_none());
+    }
+}

@@ -1,0 +1,340 @@
+//! The image pipeline against rendered packings whose truth is known (`photonet validate`).
+//!
+//! A case is a simulated packing (the simulator's frictional disks, monodisperse or the
+//! bidisperse mixture, compressed to ρ = 0.86), rendered with noise, blur and uneven lighting
+//! at a given number of pixels per diameter and quantized to the camera's bit depth. Two
+//! packings are made per case: the first calibrates G² against force, the second is measured,
+//! so the Spearman correlation is judged in a linear range the measured packing did not choose.
+//! A detected disk matches the true disk nearest to it when their centres are closer than half
+//! the true radius; each true disk is matched at most once.
+
+use super::disks::{RadiusRange, Region};
+use super::{analyse, Analysed, Settings};
+use crate::analysis::network::{Network, SpanRule};
+use crate::analysis::sweep::{self, Levels};
+use crate::frame::Frame;
+use crate::stress::calibration::{self, Calibration, DiskSample};
+use crate::stress::g2::GreyImage;
+use anyhow::Context;
+use photonet_sim::params::{NamedSystem, Params};
+use photonet_sim::protocol::{Observer, Run, SimError};
+use photonet_sim::render::camera::{self, Camera};
+use serde::Serialize;
+use std::collections::HashSet;
+
+/// One validation case.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Case {
+    /// Pixels per mean diameter.
+    pub px_per_d: f64,
+    /// Diameter ratio of the bidisperse mixture (1 = monodisperse).
+    pub size_ratio: f64,
+    /// Wall length of the simulated box, mean diameters.
+    pub l: usize,
+    /// Seed of the packings and of the camera noise.
+    pub seed: u64,
+    /// Fringes at the centre of a disk carrying the mean force as a diametral pair (sets the
+    /// material's fringe value).
+    pub fringes: f64,
+}
+
+/// How well the pipeline did on one case.
+#[derive(Clone, Debug, Serialize)]
+pub struct Metrics {
+    /// The case.
+    pub case: Case,
+    /// True disks in the measured image.
+    pub true_disks: usize,
+    /// Disks the pipeline kept.
+    pub detected: usize,
+    /// Detected disks matched to a true one.
+    pub matched: usize,
+    /// matched / true_disks.
+    pub recall: f64,
+    /// matched / detected.
+    pub precision: f64,
+    /// Root-mean-square centre error of matched disks, pixels.
+    pub centre_rms_px: f64,
+    /// Root-mean-square radius error of matched disks, pixels.
+    pub radius_rms_px: f64,
+    /// Mean radius error (detected − true) of matched disks, pixels.
+    pub radius_bias_px: f64,
+    /// The calibration fitted on the first packing.
+    pub calibration: Calibration,
+    /// Spearman correlation of the G²-derived force and the true force over the measured
+    /// packing's disks inside the calibration's linear range.
+    pub spearman: f64,
+    /// Disks in that range.
+    pub spearman_disks: usize,
+    /// The same over every disk not cut by the image edge, saturated ones included.
+    pub spearman_all: f64,
+    /// True contacts between matched disks that were found.
+    pub contact_recall: f64,
+    /// Contacts found between matched disks that are true.
+    pub contact_precision: f64,
+    /// f_p (the largest F̄ with a spanning cluster) of the true frame and of the image frame.
+    pub fp: [f64; 2],
+    /// S_max of the true frame and of the image frame.
+    pub s_max: [f64; 2],
+    /// F̄ at S_max, true and image.
+    pub f_at_s_max: [f64; 2],
+}
+
+/// The camera of the validation: the renderer's defaults (noise, 0.7 px blur, 15% lighting
+/// gradient, 8 bits) at the case's resolution and fringe value.
+pub fn camera(case: &Case, frame: &Frame) -> anyhow::Result<Camera> {
+    Ok(Camera {
+        px_per_d: case.px_per_d,
+        fringe_value: camera::one_fringe_value(frame).context("a packing without forces")?
+            / case.fringes,
+        ..Camera::default()
+    })
+}
+
+/// Keeps the one frame a run writes.
+struct Keep(Option<Frame>);
+
+impl Observer for Keep {
+    fn frame(&mut self, _index: usize, frame: Frame) -> Result<(), SimError> {
+        self.0 = Some(frame);
+        Ok(())
+    }
+}
+
+/// The packing fraction of the validation's packings.
+pub const RHO: f64 = 0.86;
+
+/// A frictional packing compressed to [`RHO`] at 40 v0 (the demo's speed).
+pub fn packing(size_ratio: f64, l: usize, seed: u64) -> anyhow::Result<Frame> {
+    let params = Params {
+        size_ratio,
+        vc: 1e-3,
+        rho_end: RHO,
+        ..Params::named(NamedSystem::MonoFrictional, l)
+    };
+    let mut keep = Keep(None);
+    Run::new(params, &[RHO], seed, 0)?.advance(&mut keep)?;
+    keep.0.context("the compression wrote no frame")
+}
+
+/// The size classes of a case, ±10% around each true radius in pixels.
+pub fn classes(case: &Case) -> Vec<RadiusRange> {
+    let p = Params {
+        size_ratio: case.size_ratio,
+        ..Params::named(NamedSystem::MonoFrictional, case.l)
+    };
+    let diameters = if case.size_ratio > 1.0 {
+        let (s, l) = p.bidisperse_diameters();
+        vec![s, l]
+    } else {
+        vec![1.0]
+    };
+    diameters
+        .into_iter()
+        .map(|d| {
+            let r = 0.5 * d * case.px_per_d;
+            RadiusRange {
+                min: 0.9 * r,
+                max: 1.1 * r,
+            }
+        })
+        .collect()
+}
+
+/// The pipeline's settings for a case.
+pub fn settings(case: &Case, calibration: Option<Calibration>) -> Settings {
+    let classes = classes(case);
+    Settings {
+        classes: classes.clone(),
+        region: Region::LargestCluster,
+        margin_px: super::default_margin_px(&classes),
+        contacts: super::contacts::ContactRule {
+            tol_px: super::contacts::DEFAULT_TOL_PX,
+            g2_min: None,
+        },
+        calibration,
+    }
+}
+
+/// `values` quantized to `bits` as the camera writes them.
+fn quantize(values: Vec<f32>, width: usize, height: usize, bits: u8) -> GreyImage {
+    let full = ((1u32 << bits) - 1) as f32;
+    GreyImage {
+        width,
+        height,
+        data: values
+            .into_iter()
+            .map(|v| (v.clamp(0.0, 1.0) * full).round() / full)
+            .collect(),
+    }
+}
+
+/// Renders `frame` and runs the pipeline on its bright-field and polarized images; returns
+/// the truth in pixels and what the pipeline made of it.
+pub fn render_and_analyse(
+    frame: &Frame,
+    case: &Case,
+    seed: u64,
+    calibration: Option<Calibration>,
+) -> anyhow::Result<(Frame, Analysed)> {
+    let cam = camera(case, frame)?;
+    let r = camera::render(frame, &cam, seed);
+    let bright = quantize(r.bright, r.width, r.height, cam.bits);
+    let polar = quantize(r.polar, r.width, r.height, cam.bits);
+    let analysed = analyse(
+        &bright,
+        &polar,
+        &settings(case, calibration),
+        Default::default(),
+    )?;
+    Ok((r.truth, analysed))
+}
+
+/// For each detected disk, the index of the true disk it matches.
+pub fn match_disks(truth: &Frame, analysed: &Analysed) -> Vec<Option<usize>> {
+    let p = &truth.particles;
+    let mut taken = vec![false; p.len()];
+    analysed
+        .detection
+        .disks
+        .iter()
+        .map(|d| {
+            let c = d.circle;
+            let best = (0..p.len())
+                .filter(|&k| !taken[k])
+                .map(|k| (k, (p.x[k] - c.x).hypot(p.y[k] - c.y)))
+                .filter(|&(k, dist)| dist < 0.5 * p.r[k])
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(k, _)| k);
+            if let Some(k) = best {
+                taken[k] = true;
+            }
+            best
+        })
+        .collect()
+}
+
+/// (f_p, S_max, F̄ at S_max) of one frame over the default levels.
+fn percolation_summary(frame: &Frame) -> anyhow::Result<[f64; 3]> {
+    let net = Network::from_frame(frame, 1.5)?;
+    let levels = Levels::default();
+    let stats = sweep::sweep(&net, &levels, SpanRule::Any);
+    let fp = (0..levels.count)
+        .rev()
+        .find(|&k| stats[k].spanning > 0)
+        .map_or(0.0, |k| levels.value(k));
+    let (k_max, s_max) = stats
+        .iter()
+        .enumerate()
+        .map(|(k, s)| (k, s.mean_cluster_size()))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((0, 0.0));
+    Ok([fp, s_max, levels.value(k_max)])
+}
+
+/// Runs one case.
+pub fn run_case(case: &Case) -> anyhow::Result<Metrics> {
+    // Calibration on a first packing, with the true positions' matches.
+    let train = packing(case.size_ratio, case.l, case.seed.wrapping_mul(2))?;
+    let (truth, analysed) = render_and_analyse(&train, case, case.seed, None)?;
+    let samples: Vec<DiskSample> = match_disks(&truth, &analysed)
+        .iter()
+        .enumerate()
+        .filter_map(|(d, m)| {
+            let k = (*m)?;
+            let disk = &analysed.detection.disks[d];
+            (!disk.edge).then(|| DiskSample {
+                force: truth.particles.force[k],
+                g2: analysed.g2[d],
+                radius_px: disk.circle.r,
+            })
+        })
+        .collect();
+    let cal = calibration::calibrate(&samples)
+        .context("too few matched disks to calibrate G² on the first packing")?;
+
+    let test = packing(case.size_ratio, case.l, case.seed.wrapping_mul(2) + 1)?;
+    let (truth, analysed) = render_and_analyse(&test, case, case.seed + 1, Some(cal.clone()))?;
+    let matches = match_disks(&truth, &analysed);
+    let p = &truth.particles;
+    let disks = &analysed.detection.disks;
+    let matched = matches.iter().flatten().count();
+    let (mut centre2, mut radius2, mut radius1) = (0.0, 0.0, 0.0);
+    for (d, m) in matches.iter().enumerate() {
+        if let Some(k) = *m {
+            let c = disks[d].circle;
+            centre2 += (c.x - p.x[k]).powi(2) + (c.y - p.y[k]).powi(2);
+            radius2 += (c.r - p.r[k]).powi(2);
+            radius1 += c.r - p.r[k];
+        }
+    }
+    let in_range: Vec<(f64, f64)> = matches
+        .iter()
+        .enumerate()
+        .filter_map(|(d, m)| {
+            let k = (*m)?;
+            let x = p.force[k] / disks[d].circle.r;
+            (!disks[d].edge && x >= cal.linear_range[0] && x <= cal.linear_range[1])
+                .then(|| (p.force[k], analysed.frame.particles.force[d]))
+        })
+        .collect();
+    let (f, g): (Vec<f64>, Vec<f64>) = in_range.iter().copied().unzip();
+    let (fa, ga): (Vec<f64>, Vec<f64>) = matches
+        .iter()
+        .enumerate()
+        .filter_map(|(d, m)| {
+            let k = (*m)?;
+            (!disks[d].edge).then(|| (p.force[k], analysed.frame.particles.force[d]))
+        })
+        .unzip();
+
+    // Contacts, compared between matched disks only.
+    let to_truth = |d: usize| matches[d];
+    let true_set: HashSet<(usize, usize)> = truth
+        .contacts
+        .i
+        .iter()
+        .zip(&truth.contacts.j)
+        .map(|(&i, &j)| (i.min(j), i.max(j)))
+        .collect();
+    let mut matched_truth = vec![false; p.len()];
+    for k in matches.iter().flatten() {
+        matched_truth[*k] = true;
+    }
+    let true_between: Vec<&(usize, usize)> = true_set
+        .iter()
+        .filter(|(i, j)| matched_truth[*i] && matched_truth[*j])
+        .collect();
+    let found: HashSet<(usize, usize)> = analysed
+        .contacts
+        .iter()
+        .filter_map(|c| {
+            let (a, b) = (to_truth(c.i)?, to_truth(c.j)?);
+            Some((a.min(b), a.max(b)))
+        })
+        .collect();
+    let hits = found.intersection(&true_set).count();
+    let [fp_t, s_t, f_t] = percolation_summary(&truth)?;
+    let [fp_i, s_i, f_i] = percolation_summary(&analysed.frame)?;
+    let ratio = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
+    Ok(Metrics {
+        case: *case,
+        true_disks: p.len(),
+        detected: disks.len(),
+        matched,
+        recall: ratio(matched, p.len()),
+        precision: ratio(matched, disks.len()),
+        centre_rms_px: (centre2 / matched.max(1) as f64).sqrt(),
+        radius_rms_px: (radius2 / matched.max(1) as f64).sqrt(),
+        radius_bias_px: radius1 / matched.max(1) as f64,
+        calibration: cal,
+        spearman: calibration::spearman(&f, &g),
+        spearman_disks: f.len(),
+        spearman_all: calibration::spearman(&fa, &ga),
+        contact_recall: ratio(hits, true_between.len()),
+        contact_precision: ratio(hits, found.len()),
+        fp: [fp_t, fp_i],
+        s_max: [s_t, s_i],
+        f_at_s_max: [f_t, f_i],
+    })
+}
