@@ -25,6 +25,10 @@ pub struct ValidateArgs {
     /// (the material's fringe value; more fringes saturate G² sooner at low resolution).
     #[arg(long, default_value_t = 0.5)]
     pub fringes: f64,
+    /// Write each case's measured images, overlay, true and detected frames below this folder
+    /// (one folder per case, such as px40_q1.4).
+    #[arg(long)]
+    pub keep: Option<PathBuf>,
     /// Also write every figure to this JSON file.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -106,7 +110,11 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     let results: Vec<Metrics> = cases
         .par_iter()
         .map(|c| {
-            validate::run_case(c)
+            let keep = args
+                .keep
+                .as_ref()
+                .map(|k| k.join(format!("px{}_q{}", c.px_per_d, c.size_ratio)));
+            validate::run_case(c, keep.as_deref())
                 .with_context(|| format!("case {} px/d, size ratio {}", c.px_per_d, c.size_ratio))
         })
         .collect::<anyhow::Result<_>>()?;

@@ -88,9 +88,9 @@ pub struct Detection {
 
 /// Smallest support (fraction of free rays on the rim) of a kept disk.
 pub const MIN_SUPPORT: f64 = 0.5;
-/// Smallest support of a candidate in the first pass, where contacts still hide part of the
-/// rim.
-const MIN_FIRST_SUPPORT: f64 = 0.5;
+/// Smallest support of a candidate in the first pass, where contacts and close neighbours
+/// still hide part of the rim.
+const MIN_FIRST_SUPPORT: f64 = 0.3;
 /// A rim must fall at least this fraction of the image's typical rim steepness.
 const MIN_FALL_FRACTION: f64 = 0.25;
 /// Two circles closer than this fraction of the smaller radius are one disk.
@@ -252,8 +252,16 @@ pub fn detect(
             }),
         }
     }
-    // Duplicates and impossible overlaps: the better supported circle wins.
-    kept.sort_by(|a, b| b.0.support.total_cmp(&a.0.support));
+    // Duplicates and impossible overlaps: the better supported circle wins. Circles whose rim
+    // showed on fewer than MIN_SUPPORT of the rays (a disk caged by close neighbours, or a
+    // circle in a gap) come last and are provisional: they must reach MIN_SUPPORT in the
+    // second pass, once their neighbours are known.
+    kept.sort_by(|a, b| {
+        let strong = |r: &Refined| r.support >= MIN_SUPPORT;
+        strong(&b.0)
+            .cmp(&strong(&a.0))
+            .then(b.0.support.total_cmp(&a.0.support))
+    });
     let mut accepted: Vec<(Refined, usize)> = Vec::new();
     for (r, class) in kept {
         let c = r.circle;
@@ -277,13 +285,25 @@ pub fn detect(
     let clean: Vec<Circle> = accepted.iter().map(|a| a.0.circle).collect();
     let mut disks: Vec<Disk> = Vec::new();
     for ((first, class), again) in accepted.iter().zip(refine_all(image, &clean, min_fall)) {
-        let r = again.filter(|r| r.support >= MIN_SUPPORT).unwrap_or(*first);
-        disks.push(Disk {
-            circle: r.circle,
-            class: *class,
-            edge: false,
-            support: r.support,
-        });
+        let provisional = first.support < MIN_SUPPORT;
+        match again.filter(|r| r.support >= MIN_SUPPORT) {
+            Some(r) => disks.push(Disk {
+                circle: r.circle,
+                class: *class,
+                edge: false,
+                support: r.support,
+            }),
+            None if !provisional => disks.push(Disk {
+                circle: first.circle,
+                class: *class,
+                edge: false,
+                support: first.support,
+            }),
+            None => out.rejected.push(Rejected {
+                circle: first.circle,
+                reason: Rejection::WeakRim,
+            }),
+        }
     }
     let inside = region_mask(&disks, region);
     for (disk, keep) in disks.into_iter().zip(inside) {

@@ -33,6 +33,7 @@ use crate::stress::g2::GreyImage;
 use anyhow::Context;
 use opencv::core::{self, Mat, Vector};
 use opencv::imgproc;
+use opencv::prelude::*;
 
 /// A circle in pixel coordinates (pixel (c, r) has its centre at (c + ½, r + ½)).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,8 +59,9 @@ const MEAN_WINDOW_DIAMETERS: f64 = 2.0;
 /// Smoothing of the mask, pixels.
 const MASK_SIGMA_PX: f64 = 1.0;
 
-/// The 8-bit image the transform sees: the foreground mask against the local mean, smoothed.
-fn prepare(image: &GreyImage, r_max: f64) -> opencv::Result<Mat> {
+/// The foreground mask against the local mean (0 or 255) and its smoothed version, which the
+/// transform sees.
+fn prepare(image: &GreyImage, r_max: f64) -> opencv::Result<(Mat, Mat)> {
     let raw = Mat::new_rows_cols_with_data(image.height as i32, image.width as i32, &image.data)?;
     let window = ((MEAN_WINDOW_DIAMETERS * 2.0 * r_max) as i32).max(3) | 1;
     let mut mean = Mat::default();
@@ -83,13 +85,70 @@ fn prepare(image: &GreyImage, r_max: f64) -> opencv::Result<Mat> {
         MASK_SIGMA_PX,
         core::BORDER_REFLECT,
     )?;
-    Ok(smooth)
+    Ok((mask, smooth))
 }
 
-/// Candidate circles with radii in [r_min, r_max] pixels.
+/// Centres where the mask's distance to the background peaks within [0.7 r_min, 1.15 r_max]:
+/// a second source of candidates for small disks, whose accumulator peaks can sit a quarter
+/// radius off. A disk's distance map peaks at its centre even where it touches neighbours
+/// (the neck at a contact is narrow).
+fn distance_peaks(mask: &Mat, r_min: f64, r_max: f64) -> opencv::Result<Vec<Circle>> {
+    let mut distance = Mat::default();
+    imgproc::distance_transform(
+        mask,
+        &mut distance,
+        imgproc::DIST_L2,
+        imgproc::DIST_MASK_PRECISE,
+        core::CV_32F,
+    )?;
+    let side = (2.0 * (0.5 * r_min).round() + 1.0) as i32;
+    let kernel = imgproc::get_structuring_element(
+        imgproc::MORPH_ELLIPSE,
+        core::Size::new(side, side),
+        core::Point::new(-1, -1),
+    )?;
+    let mut dilated = Mat::default();
+    imgproc::dilate(
+        &distance,
+        &mut dilated,
+        &kernel,
+        core::Point::new(-1, -1),
+        1,
+        core::BORDER_CONSTANT,
+        imgproc::morphology_default_border_value()?,
+    )?;
+    let mut peaks = Mat::default();
+    core::compare(&distance, &dilated, &mut peaks, core::CMP_GE)?;
+    let mut deep = Mat::default();
+    core::compare(
+        &distance,
+        &core::Scalar::all(0.7 * r_min),
+        &mut deep,
+        core::CMP_GE,
+    )?;
+    let mut both = Mat::default();
+    core::bitwise_and_def(&peaks, &deep, &mut both)?;
+    let mut points = Vector::<core::Point>::new();
+    core::find_non_zero(&both, &mut points)?;
+    let mut out = Vec::new();
+    for p in points.iter() {
+        let d = *distance.at_2d::<f32>(p.y, p.x)? as f64;
+        if d <= 1.15 * r_max {
+            out.push(Circle {
+                x: p.x as f64 + 0.5,
+                y: p.y as f64 + 0.5,
+                r: d.clamp(r_min, r_max),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Candidate circles with radii in [r_min, r_max] pixels: the transform's, then the peaks of
+/// the mask's distance map.
 pub fn find_circles(image: &GreyImage, r_min: f64, r_max: f64) -> anyhow::Result<Vec<Circle>> {
     let run = || -> opencv::Result<Vec<Circle>> {
-        let prepared = prepare(image, r_max)?;
+        let (mask, prepared) = prepare(image, r_max)?;
         let mut found = Vector::<core::Vec3f>::new();
         imgproc::hough_circles(
             &prepared,
@@ -102,14 +161,16 @@ pub fn find_circles(image: &GreyImage, r_min: f64, r_max: f64) -> anyhow::Result
             r_min.floor() as i32,
             r_max.ceil() as i32,
         )?;
-        Ok(found
+        let mut circles: Vec<Circle> = found
             .iter()
             .map(|c| Circle {
                 x: c[0] as f64 + 0.5,
                 y: c[1] as f64 + 0.5,
                 r: c[2] as f64,
             })
-            .collect())
+            .collect();
+        circles.extend(distance_peaks(&mask, r_min, r_max)?);
+        Ok(circles)
     };
     run().context("OpenCV HoughCircles failed")
 }

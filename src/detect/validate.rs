@@ -21,6 +21,7 @@ use photonet_sim::protocol::{Observer, Run, SimError};
 use photonet_sim::render::camera::{self, Camera};
 use serde::Serialize;
 use std::collections::HashSet;
+use std::path::Path;
 
 /// One validation case.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -169,14 +170,54 @@ fn quantize(values: Vec<f32>, width: usize, height: usize, bits: u8) -> GreyImag
     }
 }
 
-/// Renders `frame` and runs the pipeline on its bright-field and polarized images; returns
-/// the truth in pixels and what the pipeline made of it.
+/// A rendered packing run through the pipeline.
+pub struct Trial {
+    /// The truth, in pixels.
+    pub truth: Frame,
+    /// The bright-field image the disks were found on.
+    pub bright: GreyImage,
+    /// The polarized image G² was measured on.
+    pub polar: GreyImage,
+    /// What the pipeline made of it.
+    pub analysed: Analysed,
+}
+
+impl Trial {
+    /// Writes bright.png, polar.png, overlay.png, truth/ and detected/ into `dir`.
+    pub fn write(&self, dir: &Path) -> anyhow::Result<()> {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        for (name, image) in [("bright.png", &self.bright), ("polar.png", &self.polar)] {
+            let bytes = image
+                .data
+                .iter()
+                .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+                .collect();
+            image::GrayImage::from_raw(image.width as u32, image.height as u32, bytes)
+                .context("image size")?
+                .save(dir.join(name))
+                .with_context(|| format!("cannot write {name} in {}", dir.display()))?;
+        }
+        super::overlay::draw(
+            &self.bright,
+            &self.analysed.detection,
+            &self.analysed.contacts,
+            &self.analysed.frame.meta.domain,
+        )
+        .save(dir.join("overlay.png"))
+        .with_context(|| format!("cannot write overlay.png in {}", dir.display()))?;
+        self.truth.write(&dir.join("truth"))?;
+        self.analysed.frame.write(&dir.join("detected"))?;
+        Ok(())
+    }
+}
+
+/// Renders `frame` and runs the pipeline on its bright-field and polarized images.
 pub fn render_and_analyse(
     frame: &Frame,
     case: &Case,
     seed: u64,
     calibration: Option<Calibration>,
-) -> anyhow::Result<(Frame, Analysed)> {
+) -> anyhow::Result<Trial> {
     let cam = camera(case, frame)?;
     let r = camera::render(frame, &cam, seed);
     let bright = quantize(r.bright, r.width, r.height, cam.bits);
@@ -187,7 +228,12 @@ pub fn render_and_analyse(
         &settings(case, calibration),
         Default::default(),
     )?;
-    Ok((r.truth, analysed))
+    Ok(Trial {
+        truth: r.truth,
+        bright,
+        polar,
+        analysed,
+    })
 }
 
 /// For each detected disk, the index of the true disk it matches.
@@ -232,11 +278,13 @@ fn percolation_summary(frame: &Frame) -> anyhow::Result<[f64; 3]> {
     Ok([fp, s_max, levels.value(k_max)])
 }
 
-/// Runs one case.
-pub fn run_case(case: &Case) -> anyhow::Result<Metrics> {
+/// Runs one case; with `keep`, the measured packing's images and frames are written there.
+pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
     // Calibration on a first packing, with the true positions' matches.
     let train = packing(case.size_ratio, case.l, case.seed.wrapping_mul(2))?;
-    let (truth, analysed) = render_and_analyse(&train, case, case.seed, None)?;
+    let Trial {
+        truth, analysed, ..
+    } = render_and_analyse(&train, case, case.seed, None)?;
     let samples: Vec<DiskSample> = match_disks(&truth, &analysed)
         .iter()
         .enumerate()
@@ -254,7 +302,13 @@ pub fn run_case(case: &Case) -> anyhow::Result<Metrics> {
         .context("too few matched disks to calibrate G² on the first packing")?;
 
     let test = packing(case.size_ratio, case.l, case.seed.wrapping_mul(2) + 1)?;
-    let (truth, analysed) = render_and_analyse(&test, case, case.seed + 1, Some(cal.clone()))?;
+    let trial = render_and_analyse(&test, case, case.seed + 1, Some(cal.clone()))?;
+    if let Some(dir) = keep {
+        trial.write(dir)?;
+    }
+    let Trial {
+        truth, analysed, ..
+    } = trial;
     let matches = match_disks(&truth, &analysed);
     let p = &truth.particles;
     let disks = &analysed.detection.disks;
