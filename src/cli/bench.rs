@@ -37,6 +37,8 @@ pub enum Which {
     Dem(DemBench),
     /// Rendering a 2000-disk packing at 40 px per diameter (about 4 Mpx): seconds per frame.
     Render(RenderBench),
+    /// The image pipeline (detection, refinement, G², contacts) on 1, 4 and 16 Mpx pictures.
+    Detect(super::bench_detect::DetectBench),
 }
 
 /// Arguments of `photonet bench render`.
@@ -90,11 +92,12 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         Which::Analysis(a) => analysis(a),
         Which::Dem(d) => dem(d),
         Which::Render(r) => render(r),
+        Which::Detect(d) => super::bench_detect::run(d),
     }
 }
 
 /// Minimum wall time of `repeat` runs of `f`, in seconds, and the last result.
-fn time_min<T>(repeat: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+pub(super) fn time_min<T>(repeat: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let mut best = f64::MAX;
     let mut out = None;
     for _ in 0..repeat.max(1) {

@@ -3,6 +3,7 @@
 
 mod analyze;
 mod bench;
+mod bench_detect;
 mod calibrate;
 mod demo;
 mod detect;

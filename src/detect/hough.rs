@@ -169,7 +169,23 @@ pub fn find_circles(image: &GreyImage, r_min: f64, r_max: f64) -> anyhow::Result
                 r: c[2] as f64,
             })
             .collect();
-        circles.extend(distance_peaks(&mask, r_min, r_max)?);
+        // A peak on a transform candidate's centre, or near a deeper peak (one plateau), adds
+        // nothing.
+        let mut peaks = distance_peaks(&mask, r_min, r_max)?;
+        peaks.sort_by(|a, b| b.r.total_cmp(&a.r));
+        let hough_count = circles.len();
+        for p in peaks {
+            let distance = |c: &Circle| (c.x - p.x).hypot(c.y - p.y);
+            if !circles[..hough_count]
+                .iter()
+                .any(|c| distance(c) < 0.2 * r_min)
+                && !circles[hough_count..]
+                    .iter()
+                    .any(|c| distance(c) < 0.5 * r_min)
+            {
+                circles.push(p);
+            }
+        }
         Ok(circles)
     };
     run().context("OpenCV HoughCircles failed")

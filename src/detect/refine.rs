@@ -55,11 +55,11 @@ fn sample(image: &GreyImage, x: f64, y: f64) -> Option<f64> {
     )
 }
 
-/// The rim along the ray at angle `theta` from `c`: (distance from the centre, steepness of
-/// the fall in intensity per pixel), or `None` off the image or without a fall.
-fn rim_on_ray(image: &GreyImage, c: Circle, theta: f64) -> Option<(f64, f64)> {
+/// The rim along the ray at angle `theta` from `c`, searched within `half` pixels of c.r:
+/// (distance from the centre, steepness of the fall in intensity per pixel), or `None` off
+/// the image or without a fall.
+fn rim_on_ray(image: &GreyImage, c: Circle, theta: f64, half: f64) -> Option<(f64, f64)> {
     const STEP: f64 = 0.5;
-    let half = (0.35 * c.r).max(3.0);
     let (dx, dy) = (theta.cos(), theta.sin());
     let n = (2.0 * half / STEP) as usize + 1;
     let start = (c.r - half).max(1.0);
@@ -170,7 +170,14 @@ pub fn refine(
     let rays = ((2.0 * std::f64::consts::PI * start.r / 1.5).round() as usize).clamp(24, 240);
     let mut c = start;
     let mut result = None;
-    for _pass in 0..3 {
+    for pass in 0..3 {
+        // The first search window allows for a start a third of a radius off; the fit then
+        // knows the rim to a pixel or two.
+        let half = if pass == 0 {
+            (0.35 * c.r).max(3.0)
+        } else {
+            (0.12 * c.r).max(3.0)
+        };
         let mut points = Vec::with_capacity(rays);
         let mut free = 0;
         for k in 0..rays {
@@ -183,7 +190,7 @@ pub fn refine(
                 continue;
             }
             free += 1;
-            if let Some((s, fall)) = rim_on_ray(image, c, theta) {
+            if let Some((s, fall)) = rim_on_ray(image, c, theta, half) {
                 if fall >= min_fall {
                     points.push((c.x + s * theta.cos(), c.y + s * theta.sin()));
                 }
@@ -221,7 +228,7 @@ pub fn rim_falls(image: &GreyImage, c: Circle, rays: usize) -> Vec<f64> {
     (0..rays)
         .filter_map(|k| {
             let theta = 2.0 * std::f64::consts::PI * k as f64 / rays as f64;
-            rim_on_ray(image, c, theta).map(|(_, fall)| fall)
+            rim_on_ray(image, c, theta, (0.35 * c.r).max(3.0)).map(|(_, fall)| fall)
         })
         .collect()
 }

@@ -1,0 +1,81 @@
+//! `photonet bench detect`: the image pipeline on 1, 4 and 16 Mpx pictures of one packing.
+//!
+//! A frictional packing of about 1000 disks (L = 36, ρ = 0.86, [`crate::detect::validate`]'s
+//! protocol) is rendered with the validation camera at the resolution that gives each image
+//! size. Timed: detection with refinement, G² and contacts on one picture with all threads
+//! (the minimum of the repeats), then a batch of four pictures processed in parallel, as
+//! `photonet detect` does. Decoding and writing files are timed apart.
+
+use super::bench::time_min;
+use crate::detect::validate::{self, Case};
+use crate::detect::{analyse, input};
+use anyhow::Context;
+use clap::Args;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Arguments of `photonet bench detect`.
+#[derive(Debug, Args)]
+pub struct DetectBench {
+    /// Image sizes, megapixels.
+    #[arg(long, value_delimiter = ',', default_value = "1,4,16")]
+    pub mpx: Vec<f64>,
+    /// Timing repeats; the minimum is reported.
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+}
+
+/// Wall length of the benchmark packing (about 1000 disks).
+const L: usize = 36;
+
+/// Runs the benchmark.
+pub fn run(args: &DetectBench) -> anyhow::Result<()> {
+    let frame = validate::packing(1.0, L, 11)?;
+    let disks = frame.particles.len();
+    let side = frame.meta.domain.width().max(frame.meta.domain.height());
+    let margin = photonet_sim::render::camera::Camera::default().margin;
+    for &mpx in &args.mpx {
+        let case = Case {
+            px_per_d: (mpx * 1e6).sqrt() / (side + 2.0 * margin),
+            size_ratio: 1.0,
+            l: L,
+            seed: 1,
+            fringes: 0.5,
+        };
+        let trial = validate::render_and_analyse(&frame, &case, 1, None)?;
+        let settings = validate::settings(&case, None);
+        let (seconds, found) = time_min(args.repeat, || {
+            analyse(&trial.bright, &trial.polar, &settings, Default::default())
+        });
+        let found = found?;
+        let batch = 4;
+        let start = Instant::now();
+        let all: Vec<_> = (0..batch)
+            .into_par_iter()
+            .map(|_| analyse(&trial.bright, &trial.polar, &settings, Default::default()))
+            .collect();
+        let per_image = start.elapsed().as_secs_f64() / batch as f64;
+        for a in all {
+            a?;
+        }
+        let dir = tempfile::tempdir()?;
+        let png = dir.path().join("bright.png");
+        trial
+            .write(dir.path())
+            .context("writing the benchmark images")?;
+        let (read_seconds, _) = time_min(args.repeat, || input::read(&png).map(|_| ()));
+        println!(
+            "detect: {:.1} Mpx ({} x {} px, {:.0} px/d), {} of {disks} disks found, {} contacts: \
+             {seconds:.3} s per picture on {} threads; batch of {batch}: {per_image:.3} s per \
+             picture; decoding one PNG: {read_seconds:.3} s",
+            (trial.bright.width * trial.bright.height) as f64 / 1e6,
+            trial.bright.width,
+            trial.bright.height,
+            case.px_per_d,
+            found.detection.disks.len(),
+            found.contacts.len(),
+            rayon::current_num_threads(),
+        );
+    }
+    Ok(())
+}
