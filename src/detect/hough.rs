@@ -56,17 +56,18 @@ const DP: f64 = 2.0;
 const MIN_DISTANCE: f64 = 0.5;
 /// Window of the local mean, in largest diameters.
 const MEAN_WINDOW_DIAMETERS: f64 = 2.0;
+/// Radius the picture is shrunk to for the transform when disks are larger, pixels.
+const COARSE_RADIUS_PX: f64 = 12.0;
 /// Smoothing of the mask, pixels.
 const MASK_SIGMA_PX: f64 = 1.0;
 
 /// The foreground mask against the local mean (0 or 255) and its smoothed version, which the
 /// transform sees.
-fn prepare(image: &GreyImage, r_max: f64) -> opencv::Result<(Mat, Mat)> {
-    let raw = Mat::new_rows_cols_with_data(image.height as i32, image.width as i32, &image.data)?;
+fn prepare(raw: &Mat, r_max: f64) -> opencv::Result<(Mat, Mat)> {
     let window = ((MEAN_WINDOW_DIAMETERS * 2.0 * r_max) as i32).max(3) | 1;
     let mut mean = Mat::default();
     imgproc::box_filter(
-        &raw,
+        raw,
         &mut mean,
         core::CV_32F,
         core::Size::new(window, window),
@@ -75,7 +76,7 @@ fn prepare(image: &GreyImage, r_max: f64) -> opencv::Result<(Mat, Mat)> {
         core::BORDER_REFLECT,
     )?;
     let mut mask = Mat::default();
-    core::compare(&raw, &mean, &mut mask, core::CMP_GT)?;
+    core::compare(raw, &mean, &mut mask, core::CMP_GT)?;
     let mut smooth = Mat::default();
     imgproc::gaussian_blur(
         &mask,
@@ -146,9 +147,31 @@ fn distance_peaks(mask: &Mat, r_min: f64, r_max: f64) -> opencv::Result<Vec<Circ
 
 /// Candidate circles with radii in [r_min, r_max] pixels: the transform's, then the peaks of
 /// the mask's distance map.
+///
+/// Large disks are searched for on a picture shrunk by an integer factor (pixel averaging) that
+/// brings r_min down to about [`COARSE_RADIUS_PX`]: the transform's cost grows with the radius,
+/// and the refinement works on the full picture anyway.
 pub fn find_circles(image: &GreyImage, r_min: f64, r_max: f64) -> anyhow::Result<Vec<Circle>> {
+    let scale = (r_min / COARSE_RADIUS_PX).floor().max(1.0);
     let run = || -> opencv::Result<Vec<Circle>> {
-        let (mask, prepared) = prepare(image, r_max)?;
+        let full =
+            Mat::new_rows_cols_with_data(image.height as i32, image.width as i32, &image.data)?;
+        let raw = if scale > 1.0 {
+            let mut small = Mat::default();
+            imgproc::resize(
+                &full,
+                &mut small,
+                core::Size::new(0, 0),
+                1.0 / scale,
+                1.0 / scale,
+                imgproc::INTER_AREA,
+            )?;
+            small
+        } else {
+            full.try_clone()?
+        };
+        let (r_min, r_max) = (r_min / scale, r_max / scale);
+        let (mask, prepared) = prepare(&raw, r_max)?;
         let mut found = Vector::<core::Vec3f>::new();
         imgproc::hough_circles(
             &prepared,
@@ -186,7 +209,14 @@ pub fn find_circles(image: &GreyImage, r_min: f64, r_max: f64) -> anyhow::Result
                 circles.push(p);
             }
         }
-        Ok(circles)
+        Ok(circles
+            .into_iter()
+            .map(|c| Circle {
+                x: c.x * scale,
+                y: c.y * scale,
+                r: c.r * scale,
+            })
+            .collect())
     };
     run().context("OpenCV HoughCircles failed")
 }
