@@ -3,5 +3,6 @@
 mod bad_input;
 mod cli;
 mod clusters;
+mod detect;
 mod percolation;
 mod util;

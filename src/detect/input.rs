@@ -32,15 +32,19 @@ pub fn read(path: &Path) -> anyhow::Result<DynamicImage> {
     if meta.len() == 0 {
         bail!("{}: empty file", path.display());
     }
-    let reader = image::io::Reader::open(path)
-        .and_then(|r| r.with_guessed_format())
+    let mut head = [0u8; 16];
+    let read = std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read(&mut f, &mut head))
         .with_context(|| format!("{}: cannot open the image", path.display()))?;
-    if reader.format().is_none() {
+    if image::guess_format(&head[..read]).is_err() {
         bail!(
             "{}: not an image (PNG, JPEG or TIFF expected)",
             path.display()
         );
     }
+    let reader = image::io::Reader::open(path)
+        .and_then(|r| r.with_guessed_format())
+        .with_context(|| format!("{}: cannot open the image", path.display()))?;
     let image = reader.decode().map_err(|e| {
         anyhow::anyhow!(
             "{}: cannot decode the image (truncated or corrupt?): {e}",

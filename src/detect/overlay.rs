@@ -12,8 +12,6 @@ use imageproc::rect::Rect;
 const KEPT: Rgb<u8> = Rgb([40, 220, 60]);
 /// Kept disks cut by the image edge.
 const EDGE: Rgb<u8> = Rgb([250, 210, 0]);
-/// Duplicates and overlaps left out.
-const CLASH: Rgb<u8> = Rgb([240, 40, 40]);
 /// Disks outside the packing or the region of interest.
 const OUTSIDE: Rgb<u8> = Rgb([80, 140, 255]);
 /// Contacts (centre to centre).
@@ -21,9 +19,10 @@ const CONTACT: Rgb<u8> = Rgb([0, 230, 230]);
 /// The packing's domain.
 const DOMAIN: Rgb<u8> = Rgb([255, 255, 255]);
 
-/// The overlay: the grey `image` with kept disks in green (yellow when cut by the edge),
-/// duplicates and overlaps in red, disks outside the packing in blue, contacts as cyan centre
-/// lines, the domain as a white rectangle. Candidates with a weak rim are not drawn.
+/// The overlay: the grey `image` with kept disks in green (yellow when cut by the edge), disks
+/// outside the packing in blue, contacts as cyan centre lines, the domain as a white
+/// rectangle. The other circles left out (weak rims, duplicates, overlaps: mostly candidates
+/// in the gaps) would hide the picture; `rejected.csv` lists them.
 pub fn draw(
     image: &GreyImage,
     detection: &Detection,
@@ -57,8 +56,7 @@ pub fn draw(
     }
     for r in &detection.rejected {
         let colour = match r.reason {
-            Rejection::WeakRim => continue,
-            Rejection::Duplicate | Rejection::Overlap => CLASH,
+            Rejection::WeakRim | Rejection::Duplicate | Rejection::Overlap => continue,
             Rejection::Outside => OUTSIDE,
         };
         ring(&mut out, r.circle.x, r.circle.y, r.circle.r, colour);

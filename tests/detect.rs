@@ -1,0 +1,264 @@
+//! The image pipeline on rendered packings whose truth is known, and on bad pictures.
+
+use crate::util;
+use photonet::detect::validate::{self, Case, Metrics};
+use std::path::Path;
+
+fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
+    let c = Case {
+        px_per_d,
+        size_ratio,
+        l: 20,
+        seed: 1,
+        fringes: 0.5,
+    };
+    validate::run_case(&c, None).unwrap()
+}
+
+/// The geometric targets of the issue, which hold at every resolution.
+fn assert_geometry(m: &Metrics) {
+    let label = format!("{} px/d, q = {}", m.case.px_per_d, m.case.size_ratio);
+    assert!(m.recall >= 0.995, "{label}: recall {}", m.recall);
+    assert!(m.precision >= 0.995, "{label}: precision {}", m.precision);
+    assert!(
+        m.centre_rms_px <= 0.25,
+        "{label}: centre {}",
+        m.centre_rms_px
+    );
+    assert!(
+        m.radius_rms_px <= 0.3,
+        "{label}: radius {}",
+        m.radius_rms_px
+    );
+    // The percolation threshold of the image frame, from G² forces, lies near the true one.
+    assert!(
+        (m.fp[0] - m.fp[1]).abs() <= 0.15,
+        "{label}: f_p {} against {}",
+        m.fp[1],
+        m.fp[0]
+    );
+    assert!(
+        (m.s_max[1] / m.s_max[0]).ln().abs() <= 1.6f64.ln(),
+        "{label}: S_max {} against {}",
+        m.s_max[1],
+        m.s_max[0]
+    );
+}
+
+#[test]
+fn at_40_and_60_px_per_diameter_every_target_is_met() {
+    for (px, q) in [(40.0, 1.0), (60.0, 1.0), (40.0, 1.4), (60.0, 1.4)] {
+        let m = case(px, q);
+        assert_geometry(&m);
+        assert!(m.spearman >= 0.95, "{px} px/d, q = {q}: {m:?}");
+        assert!(m.contact_recall >= 0.95, "{px} px/d, q = {q}: {m:?}");
+        assert!(m.contact_precision >= 0.95, "{px} px/d, q = {q}: {m:?}");
+    }
+}
+
+#[test]
+fn at_20_px_per_diameter_disks_and_contacts_are_found_and_g2_ranks_the_forces() {
+    for q in [1.0, 1.4] {
+        let m = case(20.0, q);
+        assert_geometry(&m);
+        // Resolution-limited: a strongly loaded disk's fringes are 2–3 px apart, so G² saturates
+        // early and ranks only the weaker forces well (measured 0.82–0.95 over seeds).
+        assert!(m.spearman >= 0.8, "q = {q}: {m:?}");
+        assert!(m.contact_recall >= 0.9, "q = {q}: {m:?}");
+        assert!(m.contact_precision >= 0.95, "q = {q}: {m:?}");
+    }
+}
+
+/// Simulates a small packing and renders it (colour and 16-bit too) under `root`; returns the
+/// rendered folder.
+fn rendered(root: &Path) -> std::path::PathBuf {
+    let runs = root.join("runs");
+    let out = util::run(&[
+        "simulate",
+        "--system",
+        "mono-frictional",
+        "--L",
+        "12",
+        "--realizations",
+        "1",
+        "--vc",
+        "0.002",
+        "--rho",
+        "0.86",
+        "--out",
+        runs.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    let rendered = root.join("rendered");
+    let out = util::run(&[
+        "render",
+        runs.to_str().unwrap(),
+        "--out",
+        rendered.to_str().unwrap(),
+        "--color",
+        "--bits",
+        "16",
+    ]);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    rendered.join("L12/r000/rho0.860")
+}
+
+fn frame_particles(dir: &Path) -> usize {
+    photonet::frame::Frame::read(dir).unwrap().particles.len()
+}
+
+#[test]
+fn detect_writes_frames_that_analyze_reads_from_grey_colour_and_tiff_pictures() {
+    let tmp = util::tempdir();
+    let dir = rendered(tmp.path());
+    let truth = frame_particles(&dir.join("truth"));
+    // Grey polarized picture with its bright-field partner.
+    let out_dir = tmp.path().join("detected");
+    let out = util::run(&[
+        "detect",
+        dir.join("polar.png").to_str().unwrap(),
+        "--bright",
+        "bright.png",
+        "--diameter-px",
+        "40",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = util::text(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stdout.contains("detected on"), "{stdout}");
+    let frame = out_dir.join("polar");
+    for file in [
+        "frame.json",
+        "particles.csv",
+        "contacts.csv",
+        "walls.csv",
+        "overlay.png",
+        "rejected.csv",
+    ] {
+        assert!(frame.join(file).is_file(), "{file}");
+    }
+    assert_eq!(frame_particles(&frame), truth);
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(frame.join("frame.json")).unwrap()).unwrap();
+    assert_eq!(meta["source"], "image");
+    assert_eq!(meta["units"], "px");
+    let analysis = tmp.path().join("analysis");
+    let out = util::run(&[
+        "analyze",
+        out_dir.to_str().unwrap(),
+        "--subdomains",
+        "4",
+        "--no-plots",
+        "--out",
+        analysis.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    assert!(analysis.join("summary.json").is_file());
+
+    // The colour picture: red shows the disks, green the fringes.
+    let out_dir = tmp.path().join("colour");
+    let out = util::run(&[
+        "detect",
+        dir.join("color.png").to_str().unwrap(),
+        "--channel",
+        "red",
+        "--stress-channel",
+        "green",
+        "--diameter-px",
+        "40",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    assert_eq!(frame_particles(&out_dir.join("color")), truth);
+
+    // The 16-bit bright-field picture as TIFF.
+    let tiff = tmp.path().join("tiff");
+    std::fs::create_dir_all(&tiff).unwrap();
+    image::open(dir.join("bright.png"))
+        .unwrap()
+        .save(tiff.join("packing.tif"))
+        .unwrap();
+    let out_dir = tmp.path().join("from-tiff");
+    let out = util::run(&[
+        "detect",
+        tiff.to_str().unwrap(),
+        "--radius",
+        "18:22",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    assert_eq!(frame_particles(&out_dir.join("packing")), truth);
+}
+
+#[test]
+fn each_bad_picture_is_reported_and_the_rest_of_the_batch_is_processed() {
+    let tmp = util::tempdir();
+    let dir = rendered(tmp.path());
+    let images = tmp.path().join("images");
+    std::fs::create_dir_all(&images).unwrap();
+    let good = std::fs::read(dir.join("polar.png")).unwrap();
+    std::fs::write(images.join("good.png"), &good).unwrap();
+    std::fs::copy(dir.join("bright.png"), images.join("good_bright.png")).unwrap();
+    std::fs::write(images.join("truncated.png"), &good[..good.len() / 3]).unwrap();
+    std::fs::write(images.join("notes.png"), "not a picture\n").unwrap();
+    std::fs::write(images.join("empty.png"), "").unwrap();
+    image::GrayImage::from_pixel(200, 200, image::Luma([90]))
+        .save(images.join("blank.png"))
+        .unwrap();
+    // A bright-field partner of another size.
+    std::fs::write(images.join("odd.png"), &good).unwrap();
+    image::GrayImage::from_pixel(100, 80, image::Luma([200]))
+        .save(images.join("odd_bright.png"))
+        .unwrap();
+    let out_dir = tmp.path().join("out");
+    let pattern = images.join("*.png");
+    let missing = images.join("nothing-*.png");
+    let out = util::run(&[
+        "detect",
+        pattern.to_str().unwrap(),
+        missing.to_str().unwrap(),
+        "--bright",
+        "{stem}_bright.png",
+        "--diameter-px",
+        "40",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = util::text(&out);
+    assert!(!out.status.success(), "a failed picture fails the run");
+    for (name, problem) in [
+        ("truncated.png", "cannot decode"),
+        ("notes.png", "not an image"),
+        ("empty.png", "empty file"),
+        ("blank.png", "no disks found"),
+        ("odd.png", "bright-field image"),
+        ("nothing-*.png", "matches no file"),
+    ] {
+        let line = stderr
+            .lines()
+            .find(|l| l.contains(name))
+            .unwrap_or_else(|| panic!("no message names {name}:\n{stderr}"));
+        assert!(line.contains(problem), "{name}: `{line}`");
+        if !name.contains('*') {
+            let stem = name.trim_end_matches(".png");
+            assert!(!out_dir.join(stem).exists(), "{name}: nothing written");
+        }
+    }
+    assert!(stdout.contains("good.png"), "{stdout}");
+    assert!(
+        out_dir.join("good/frame.json").is_file(),
+        "the good picture"
+    );
+    assert!(
+        !out_dir.join("good_bright").exists(),
+        "a bright-field partner is not a picture of its own"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(leftovers, vec![std::ffi::OsString::from("good")]);
+}
