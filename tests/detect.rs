@@ -64,7 +64,7 @@ fn at_20_px_per_diameter_disks_and_contacts_are_found_and_g2_ranks_the_forces() 
         // Resolution-limited: a strongly loaded disk's fringes are 2–3 px apart, so G² saturates
         // early and ranks only the weaker forces well (measured 0.82–0.95 over seeds).
         assert!(m.spearman >= 0.8, "q = {q}: {m:?}");
-        assert!(m.contact_recall >= 0.9, "q = {q}: {m:?}");
+        assert!(m.contact_recall >= 0.95, "q = {q}: {m:?}");
         assert!(m.contact_precision >= 0.95, "q = {q}: {m:?}");
     }
 }

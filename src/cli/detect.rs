@@ -57,9 +57,16 @@ pub struct DetectArgs {
     /// class's diameter, at least 1 px).
     #[arg(long)]
     pub margin_px: Option<f64>,
-    /// Two disks touch when their centres are closer than r_i + r_j + this, pixels.
-    #[arg(long, default_value_t = contacts::DEFAULT_TOL_PX)]
-    pub contact_tol_px: f64,
+    /// Two disks touch when their centres are closer than r_i + r_j + this, pixels (default:
+    /// 2% of the smallest class's diameter, at least 1.5 px).
+    #[arg(long)]
+    pub contact_tol_px: Option<f64>,
+    /// A contact must not show a gap darker than this in the detection image: 0 where the two
+    /// disks merge, 1 for a gap as dark as a wide one. Default 0.1 when the disks are found on
+    /// a bright-field picture (a --bright partner, or a --channel other than
+    /// --stress-channel); off otherwise, since fringes make a polarized disk's inside uneven.
+    #[arg(long)]
+    pub contact_darkness_max: Option<f64>,
     /// Also require at least this G² near the contact point, (full scale)² per px².
     #[arg(long)]
     pub contact_g2_min: Option<f64>,
@@ -139,7 +146,9 @@ impl DetectArgs {
         if !(margin_px >= 0.0 && margin_px.is_finite()) {
             bail!("--margin-px {margin_px}: must be ≥ 0");
         }
-        let tol_px = self.contact_tol_px;
+        let tol_px = self
+            .contact_tol_px
+            .unwrap_or_else(|| contacts::default_tol_px(&classes));
         if !(tol_px >= 0.0 && tol_px.is_finite()) {
             bail!("--contact-tol-px {tol_px}: must be ≥ 0");
         }
@@ -163,6 +172,7 @@ impl DetectArgs {
             contacts: ContactRule {
                 tol_px,
                 g2_min: self.contact_g2_min,
+                darkness_max: self.contact_darkness_max,
             },
             calibration,
         })
@@ -278,6 +288,15 @@ fn process(
         }
         None => input::channel(&polar_image, args.channel),
     };
+    let bright_field = bright.is_some()
+        || args
+            .stress_channel
+            .is_some_and(|stress| stress != args.channel);
+    let mut settings = settings.clone();
+    if bright_field && settings.contacts.darkness_max.is_none() {
+        settings.contacts.darkness_max = Some(contacts::DEFAULT_DARKNESS_MAX);
+    }
+    let settings = &settings;
     let mut describe = serde_json::Map::new();
     describe.insert("image".into(), json!(polar.display().to_string()));
     describe.insert(

@@ -1,16 +1,29 @@
 //! The contact graph of detected disks: geometry, optionally confirmed by the photoelastic
 //! signal at the contact point; disks touching the container's sides.
 
-use super::disks::{close_pairs, Disk};
+use super::disks::{close_pairs, Disk, RadiusRange};
 use super::hough::Circle;
 use crate::frame::{Domain, Wall};
 use crate::stress::g2::GreyImage;
 
-/// The default contact tolerance, pixels: on rendered packings at 20–60 px per diameter it
-/// finds 95–100% of the true contacts with 95–97% precision (`photonet validate`). The radii
-/// of touching disks come out slightly small (the narrow gaps beside a contact pull the rim
-/// in, by ≈ 1.2 px² / r), which the tolerance absorbs.
-pub const DEFAULT_TOL_PX: f64 = 0.6;
+/// The default contact tolerance, pixels: 2% of the smallest class's diameter, at least
+/// 1.5 px. Geometry alone cannot tell a contact from a gap narrower than the measurement error
+/// (the radii of touching disks also come out slightly small: the narrow gaps beside a contact
+/// pull the rim in, by ≈ 1.2 px² / r), so the tolerance is generous and the gap test of the
+/// detection image ([`DEFAULT_DARKNESS_MAX`]) removes the near misses.
+pub fn default_tol_px(classes: &[RadiusRange]) -> f64 {
+    let smallest = classes
+        .iter()
+        .map(|c| c.min + c.max)
+        .fold(f64::INFINITY, f64::min);
+    (0.02 * smallest).max(1.5)
+}
+
+/// The default largest [`gap_darkness`] of a contact, when the disks are found on a
+/// bright-field picture: on rendered packings at 20–60 px per diameter, geometry within
+/// [`default_tol_px`] and this gap test find 99.9–100% of the true contacts with 97–99%
+/// precision (`photonet validate`).
+pub const DEFAULT_DARKNESS_MAX: f64 = 0.1;
 
 /// How contacts are decided.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -20,6 +33,71 @@ pub struct ContactRule {
     /// When set, a geometric contact also needs at least this G² (full scale² per px²) within
     /// a fifth of the smaller radius of the contact point.
     pub g2_min: Option<f64>,
+    /// When set, a geometric contact must show no gap darker than this in the detection image
+    /// (see [`gap_darkness`]).
+    pub darkness_max: Option<f64>,
+}
+
+/// Levels of the detection image: inside disks and in the gaps between them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Levels {
+    /// Typical intensity inside a disk.
+    pub disk: f64,
+    /// Typical intensity of a wide gap.
+    pub gap: f64,
+}
+
+impl Levels {
+    /// The median intensity at the disks' centres and the 2nd percentile of the picture.
+    pub fn measure(image: &GreyImage, disks: &[Disk]) -> Levels {
+        let mut centres: Vec<f64> = disks
+            .iter()
+            .filter_map(|d| super::refine::sample(image, d.circle.x, d.circle.y))
+            .collect();
+        centres.sort_unstable_by(f64::total_cmp);
+        let step = (image.data.len() / 100_000).max(1);
+        let mut all: Vec<f32> = image.data.iter().step_by(step).copied().collect();
+        all.sort_unstable_by(f32::total_cmp);
+        Levels {
+            disk: centres.get(centres.len() / 2).copied().unwrap_or(1.0),
+            gap: all[all.len() / 50] as f64,
+        }
+    }
+}
+
+/// How dark the detection image gets between disks `a` and `b` around their contact point
+/// (x, y): with I_d the mean intensity just inside the two rims and I_min the lowest intensity
+/// on the centre line within a pixel of the gap, darkness = (I_d − I_min) / (I_d (1 − g/d)),
+/// g/d the picture's gap-to-disk level ratio (so uneven lighting cancels): 0 where the disks
+/// merge, 1 for a gap as dark as a wide one. Touching disks show only the blur of the thin
+/// wedge beside the contact; a gap of a few tenths of a pixel already shows.
+pub fn gap_darkness(
+    image: &GreyImage,
+    a: Circle,
+    b: Circle,
+    x: f64,
+    y: f64,
+    levels: Levels,
+) -> f64 {
+    let d = (b.x - a.x).hypot(b.y - a.y);
+    let (ux, uy) = ((b.x - a.x) / d, (b.y - a.y) / d);
+    let gap = (d - a.r - b.r).max(0.0);
+    let inside = 0.5 * gap + (0.25 * a.r.min(b.r)).max(2.0);
+    let at = |s: f64| super::refine::sample(image, x + s * ux, y + s * uy);
+    let (Some(ia), Some(ib)) = (at(-inside), at(inside)) else {
+        return 0.0;
+    };
+    let reach = 0.5 * gap + 1.0;
+    let steps = (2.0 * reach / 0.25).ceil() as usize;
+    let lowest = (0..=steps)
+        .filter_map(|k| at(-reach + k as f64 * 0.25))
+        .fold(f64::INFINITY, f64::min);
+    let disk = 0.5 * (ia + ib);
+    let contrast = disk * (1.0 - levels.gap / levels.disk);
+    if contrast <= 0.0 || !lowest.is_finite() {
+        return 0.0;
+    }
+    ((disk - lowest) / contrast).max(0.0)
 }
 
 /// A contact between disks `i < j`.
@@ -35,10 +113,18 @@ pub struct Contact {
     pub y: f64,
     /// G² of the stress image around the contact point.
     pub g2: f64,
+    /// [`gap_darkness`] of the detection image at the contact.
+    pub darkness: f64,
 }
 
-/// The contacts of `disks` by `rule`, G² read from `stress`.
-pub fn contacts(disks: &[Disk], stress: &GreyImage, rule: ContactRule) -> Vec<Contact> {
+/// The contacts of `disks` by `rule`, the gaps read from `detect_on` and G² from `stress`.
+pub fn contacts(
+    disks: &[Disk],
+    detect_on: &GreyImage,
+    stress: &GreyImage,
+    rule: ContactRule,
+) -> Vec<Contact> {
+    let levels = Levels::measure(detect_on, disks);
     let circles: Vec<Circle> = disks.iter().map(|d| d.circle).collect();
     let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
     close_pairs(&circles, 2.0 * max_r + rule.tol_px, |a, b| {
@@ -53,10 +139,17 @@ pub fn contacts(disks: &[Disk], stress: &GreyImage, rule: ContactRule) -> Vec<Co
         let g2 = stress
             .mean_g2_within(x, y, 0.2 * a.r.min(b.r))
             .unwrap_or(0.0);
-        match rule.g2_min {
-            Some(min) if g2 < min => None,
-            _ => Some(Contact { i, j, x, y, g2 }),
-        }
+        let darkness = gap_darkness(detect_on, a, b, x, y, levels);
+        let dark = rule.darkness_max.is_some_and(|max| darkness > max);
+        let faint = rule.g2_min.is_some_and(|min| g2 < min);
+        (!dark && !faint).then_some(Contact {
+            i,
+            j,
+            x,
+            y,
+            g2,
+            darkness,
+        })
     })
     .collect()
 }

@@ -101,7 +101,7 @@ pub fn analyse(
                 .unwrap_or(0.0)
         })
         .collect();
-    let contacts = contacts::contacts(&detection.disks, stress, settings.contacts);
+    let contacts = contacts::contacts(&detection.disks, detect_on, stress, settings.contacts);
     let frame = to_frame(&detection, &g2, &contacts, settings, describe);
     Ok(Analysed {
         detection,
@@ -209,6 +209,7 @@ fn to_frame(
         column("cx", found.iter().map(|c| c.x).collect()),
         column("cy", found.iter().map(|c| c.y).collect()),
         column("g2", found.iter().map(|c| c.g2).collect()),
+        column("darkness", found.iter().map(|c| c.darkness).collect()),
     ];
     let mut walls = WallContacts::default();
     for (k, wall) in contacts::wall_contacts(disks, &domain, settings.contacts.tol_px) {

@@ -36,7 +36,7 @@ const SUPPORT_TOLERANCE_PX: f64 = 1.0;
 
 /// Bilinear intensity at (x, y) in pixel coordinates (pixel centres at half-integers), or
 /// `None` outside the image.
-fn sample(image: &GreyImage, x: f64, y: f64) -> Option<f64> {
+pub(super) fn sample(image: &GreyImage, x: f64, y: f64) -> Option<f64> {
     let (u, v) = (x - 0.5, y - 0.5);
     if u < 0.0 || v < 0.0 {
         return None;

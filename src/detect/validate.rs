@@ -150,8 +150,9 @@ pub fn settings(case: &Case, calibration: Option<Calibration>) -> Settings {
         region: Region::LargestCluster,
         margin_px: super::default_margin_px(&classes),
         contacts: super::contacts::ContactRule {
-            tol_px: super::contacts::DEFAULT_TOL_PX,
+            tol_px: super::contacts::default_tol_px(&classes),
             g2_min: None,
+            darkness_max: Some(super::contacts::DEFAULT_DARKNESS_MAX),
         },
         calibration,
     }
