@@ -11,6 +11,7 @@ fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
         l: 20,
         seed: 1,
         fringes: 0.5,
+        margin_px: None,
     };
     validate::run_case(&c, None).unwrap()
 }

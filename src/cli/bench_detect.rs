@@ -41,6 +41,7 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             l: L,
             seed: 1,
             fringes: 0.5,
+            margin_px: None,
         };
         let trial = validate::render_and_analyse(&frame, &case, 1, None)?;
         let settings = validate::settings(&case, None);

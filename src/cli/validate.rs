@@ -25,6 +25,9 @@ pub struct ValidateArgs {
     /// (the material's fringe value; more fringes saturate G² sooner at low resolution).
     #[arg(long, default_value_t = 0.5)]
     pub fringes: f64,
+    /// G² margin, pixels (default: `photonet detect`'s, 2.5% of the diameter, at least 1 px).
+    #[arg(long)]
+    pub margin_px: Option<f64>,
     /// Write each case's measured images, overlay, true and detected frames below this folder
     /// (one folder per case, such as px40_q1.4).
     #[arg(long)]
@@ -94,6 +97,11 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     if !(args.fringes > 0.0 && args.fringes.is_finite()) {
         anyhow::bail!("--fringes {}: must be > 0", args.fringes);
     }
+    if let Some(m) = args.margin_px {
+        if !(m >= 0.0 && m.is_finite()) {
+            anyhow::bail!("--margin-px {m}: must be ≥ 0");
+        }
+    }
     let cases: Vec<Case> = args
         .size_ratio
         .iter()
@@ -104,6 +112,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
                 l: args.l,
                 seed: args.seed,
                 fringes: args.fringes,
+                margin_px: args.margin_px,
             })
         })
         .collect();

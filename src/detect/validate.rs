@@ -37,6 +37,8 @@ pub struct Case {
     /// Fringes at the centre of a disk carrying the mean force as a diametral pair (sets the
     /// material's fringe value).
     pub fringes: f64,
+    /// G² margin, pixels (`None`: `photonet detect`'s default).
+    pub margin_px: Option<f64>,
 }
 
 /// How well the pipeline did on one case.
@@ -148,7 +150,9 @@ pub fn settings(case: &Case, calibration: Option<Calibration>) -> Settings {
     Settings {
         classes: classes.clone(),
         region: Region::LargestCluster,
-        margin_px: super::default_margin_px(&classes),
+        margin_px: case
+            .margin_px
+            .unwrap_or_else(|| super::default_margin_px(&classes)),
         contacts: super::contacts::ContactRule {
             tol_px: super::contacts::default_tol_px(&classes),
             g2_min: None,
