@@ -194,6 +194,145 @@ fn detect_writes_frames_that_analyze_reads_from_grey_colour_and_tiff_pictures() 
     assert_eq!(frame_particles(&out_dir.join("packing")), truth);
 }
 
+/// Rows of a frame's CSV file as maps from column to value.
+fn rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let header = reader.headers().unwrap().clone();
+    reader
+        .records()
+        .map(|r| {
+            header
+                .iter()
+                .zip(r.unwrap().iter())
+                .map(|(h, v)| (h.to_string(), v.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_packing_region_edge_flags_calibration_and_contact_rules_do_what_they_say() {
+    let tmp = util::tempdir();
+    let dir = rendered(tmp.path());
+    let truth = frame_particles(&dir.join("truth"));
+    let bright = image::open(dir.join("bright.png")).unwrap().to_luma8();
+    let (w, h) = bright.dimensions();
+    // A spare disk lying beside the container, 3 diameters away from the packing.
+    let mut wide = image::GrayImage::from_pixel(w + 160, h, image::Luma([31]));
+    image::imageops::replace(&mut wide, &bright, 0, 0);
+    imageproc::drawing::draw_filled_circle_mut(
+        &mut wide,
+        ((w + 100) as i32, (h / 2) as i32),
+        20,
+        image::Luma([204]),
+    );
+    let pictures = tmp.path().join("pictures");
+    std::fs::create_dir_all(&pictures).unwrap();
+    wide.save(pictures.join("spare.png")).unwrap();
+    // The left half of the packing: disks cut by the picture's edge.
+    image::imageops::crop_imm(&bright, 0, 0, w / 2, h)
+        .to_image()
+        .save(pictures.join("half.png"))
+        .unwrap();
+    let detect = |extra: &[&str], out: &Path| {
+        let mut args = vec![
+            "detect",
+            pictures.to_str().unwrap(),
+            "--diameter-px",
+            "40",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = util::run(&args);
+        assert!(out.status.success(), "{}", util::text(&out).1);
+    };
+    let masked = tmp.path().join("masked");
+    detect(&[], &masked);
+    assert_eq!(
+        frame_particles(&masked.join("spare")),
+        truth,
+        "the spare disk is left out"
+    );
+    let outside: Vec<_> = rows(&masked.join("spare/rejected.csv"))
+        .into_iter()
+        .filter(|r| r["reason"] == "outside")
+        .collect();
+    assert_eq!(outside.len(), 1, "and reported as outside the packing");
+    assert!((outside[0]["x"].parse::<f64>().unwrap() - (w + 100) as f64 - 0.5).abs() < 1.0);
+    let half = rows(&masked.join("half/particles.csv"));
+    let cut = half.iter().filter(|r| r["edge"] == "1").count();
+    assert!(cut >= 3, "disks cut by the right edge are flagged ({cut})");
+    for r in &half {
+        let (x, rad) = (
+            r["x"].parse::<f64>().unwrap(),
+            r["r"].parse::<f64>().unwrap(),
+        );
+        let crosses = x + rad > (w / 2) as f64 - 0.5 || x - rad < 0.5;
+        assert_eq!(r["edge"] == "1", crosses, "{r:?}");
+    }
+    let everything = tmp.path().join("everything");
+    detect(&["--no-mask"], &everything);
+    assert_eq!(frame_particles(&everything.join("spare")), truth + 1);
+    let roi = tmp.path().join("roi");
+    let right = format!("{},0,{},{}", w / 2, w, h);
+    detect(&["--roi", &right], &roi);
+    let inside = frame_particles(&roi.join("spare"));
+    assert!(
+        inside > truth / 3 && inside < 2 * truth / 3,
+        "{inside} of {truth}"
+    );
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(roi.join("spare/frame.json")).unwrap())
+            .unwrap();
+    assert_eq!(meta["domain"]["x0"].as_f64(), Some((w / 2) as f64));
+    // A contact rule that asks for an impossible G² keeps no contact.
+    let strict = tmp.path().join("strict");
+    detect(&["--contact-g2-min", "1e9"], &strict);
+    assert!(rows(&strict.join("spare/contacts.csv")).is_empty());
+    assert!(!rows(&masked.join("spare/contacts.csv")).is_empty());
+
+    // Calibrated forces: force = (G² r² − intercept)/slope · r, with the saturated flag.
+    let calibration = tmp.path().join("calibration.json");
+    let out = util::run(&[
+        "calibrate",
+        dir.to_str().unwrap(),
+        "--out",
+        calibration.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&calibration).unwrap()).unwrap();
+    let calibrated = tmp.path().join("calibrated");
+    let polar = dir.join("polar.png");
+    let out = util::run(&[
+        "detect",
+        polar.to_str().unwrap(),
+        "--bright",
+        "bright.png",
+        "--diameter-px",
+        "40",
+        "--calibration",
+        calibration.to_str().unwrap(),
+        "--out",
+        calibrated.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    let (slope, intercept) = (
+        cal["slope"].as_f64().unwrap(),
+        cal["intercept"].as_f64().unwrap(),
+    );
+    for r in rows(&calibrated.join("polar/particles.csv")) {
+        let get = |k: &str| r[k].parse::<f64>().unwrap();
+        let x = ((get("g2") * get("r") * get("r") - intercept) / slope).max(0.0);
+        assert!(
+            (get("force") - x * get("r")).abs() <= 1e-6 * (1.0 + get("force")),
+            "{r:?}"
+        );
+        assert!(r["saturated"] == "0" || r["saturated"] == "1");
+    }
+}
+
 #[test]
 fn each_bad_picture_is_reported_and_the_rest_of_the_batch_is_processed() {
     let tmp = util::tempdir();

@@ -47,7 +47,7 @@ pub struct DetectArgs {
     pub bright: Option<String>,
     /// Only disks with centres inside this rectangle, pixels, as x0,y0,x1,y1 (it becomes the
     /// frame's domain).
-    #[arg(long, value_delimiter = ',', num_args = 4, value_name = "X0,Y0,X1,Y1")]
+    #[arg(long, value_delimiter = ',', value_name = "X0,Y0,X1,Y1")]
     pub roi: Option<Vec<f64>>,
     /// Keep every disk found, instead of only the largest cluster of touching disks (the
     /// packing inside its container).
@@ -125,6 +125,7 @@ impl DetectArgs {
             }
         }
         let region = match &self.roi {
+            Some(v) if v.len() != 4 => bail!("--roi: expected x0,y0,x1,y1, got {v:?}"),
             Some(v) => {
                 let roi = Roi {
                     x0: v[0],

@@ -21,7 +21,8 @@ use nalgebra::{Matrix3, Vector3};
 pub struct Refined {
     /// The fitted circle.
     pub circle: Circle,
-    /// Fraction of the rays not facing a neighbour that found a rim on the fitted circle.
+    /// Fraction of the rays not facing a neighbour (and inside the picture) that found a rim on
+    /// the fitted circle.
     pub support: f64,
     /// Rays not facing a neighbour.
     pub free_rays: usize,
@@ -186,7 +187,15 @@ pub fn refine(
                 let d = (theta - phi).rem_euclid(2.0 * std::f64::consts::PI);
                 d.min(2.0 * std::f64::consts::PI - d) < alpha
             });
-            if blocked {
+            // A ray whose search window leaves the picture cannot see the rim (a disk cut by
+            // the picture's edge).
+            let reach = c.r + half + 2.0;
+            let (ex, ey) = (c.x + reach * theta.cos(), c.y + reach * theta.sin());
+            let inside = ex >= 1.0
+                && ey >= 1.0
+                && ex <= image.width as f64 - 1.0
+                && ey <= image.height as f64 - 1.0;
+            if blocked || !inside {
                 continue;
             }
             free += 1;
