@@ -174,13 +174,12 @@ fn detect_writes_frames_that_analyze_reads_from_grey_colour_and_tiff_pictures() 
     assert!(out.status.success(), "{}", util::text(&out).1);
     assert_eq!(frame_particles(&out_dir.join("color")), truth);
 
-    // The 16-bit bright-field picture as TIFF.
+    // The 16-bit bright-field picture as TIFF, and as an 8-bit JPEG.
     let tiff = tmp.path().join("tiff");
     std::fs::create_dir_all(&tiff).unwrap();
-    image::open(dir.join("bright.png"))
-        .unwrap()
-        .save(tiff.join("packing.tif"))
-        .unwrap();
+    let picture = image::open(dir.join("bright.png")).unwrap();
+    picture.save(tiff.join("packing.tif")).unwrap();
+    picture.to_luma8().save(tiff.join("photo.jpg")).unwrap();
     let out_dir = tmp.path().join("from-tiff");
     let out = util::run(&[
         "detect",
@@ -192,6 +191,7 @@ fn detect_writes_frames_that_analyze_reads_from_grey_colour_and_tiff_pictures() 
     ]);
     assert!(out.status.success(), "{}", util::text(&out).1);
     assert_eq!(frame_particles(&out_dir.join("packing")), truth);
+    assert_eq!(frame_particles(&out_dir.join("photo")), truth);
 }
 
 /// Rows of a frame's CSV file as maps from column to value.

@@ -4,6 +4,7 @@ use super::output::OutputDir;
 use super::progress;
 use crate::detect::contacts::{self, ContactRule};
 use crate::detect::disks::{RadiusRange, Region, Roi};
+use crate::detect::hough::Foreground;
 use crate::detect::input::{self, Channel};
 use crate::detect::{self, overlay, Settings};
 use crate::stress::calibration::Calibration;
@@ -20,8 +21,9 @@ pub struct DetectArgs {
     /// 'images/*.png'.
     #[arg(required = true, value_name = "IMAGES")]
     pub images: Vec<String>,
-    /// Output root: DIR/<image stem>/ holds frame.json, particles.csv, contacts.csv, walls.csv
-    /// and overlay.png (pictures from several folders keep their folders below DIR).
+    /// Output root: DIR/<image stem>/ holds frame.json, particles.csv, contacts.csv, walls.csv,
+    /// rejected.csv (circles left out, and why) and overlay.png (pictures from several folders
+    /// keep their folders below DIR).
     #[arg(long, default_value = "detected")]
     pub out: PathBuf,
     /// Radius range of a size class, pixels, as MIN:MAX; repeat for a bidisperse packing.
@@ -45,6 +47,11 @@ pub struct DetectArgs {
     /// Without it, or when the file is missing, the disks are found on the polarized picture.
     #[arg(long, value_name = "PATTERN")]
     pub bright: Option<String>,
+    /// What the detection picture shows: bright-field (disks bright, gaps dark), polarized
+    /// (dark background, disks glowing or fringed), or auto (guessed from its histogram;
+    /// bright-field when a --bright partner is used).
+    #[arg(long, value_enum, default_value_t = PictureKind::Auto)]
+    pub picture: PictureKind,
     /// Only disks with centres inside this rectangle, pixels, as x0,y0,x1,y1 (it becomes the
     /// frame's domain).
     #[arg(long, value_delimiter = ',', value_name = "X0,Y0,X1,Y1")]
@@ -63,16 +70,28 @@ pub struct DetectArgs {
     pub contact_tol_px: Option<f64>,
     /// A contact must not show a gap darker than this in the detection image: 0 where the two
     /// disks merge, 1 for a gap as dark as a wide one. Default 0.1 when the disks are found on
-    /// a bright-field picture (a --bright partner, or a --channel other than
-    /// --stress-channel); off otherwise, since fringes make a polarized disk's inside uneven.
+    /// a bright-field picture (see --picture); off otherwise, since fringes make a polarized
+    /// disk's inside uneven.
     #[arg(long)]
     pub contact_darkness_max: Option<f64>,
     /// Also require at least this G² near the contact point, (full scale)² per px².
     #[arg(long)]
     pub contact_g2_min: Option<f64>,
-    /// Calibration file from `photonet calibrate`: force = (G² − intercept)/slope.
+    /// Calibration file from `photonet calibrate`: force = r (G² r² − intercept)/slope, r the
+    /// radius in pixels (without it, force = G²).
     #[arg(long)]
     pub calibration: Option<PathBuf>,
+}
+
+/// What a detection picture shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PictureKind {
+    /// Guess from the histogram.
+    Auto,
+    /// Disks bright, gaps dark.
+    BrightField,
+    /// Dark background; disks glow faintly or show fringes.
+    Polarized,
 }
 
 /// Parses "MIN:MAX".
@@ -169,6 +188,7 @@ impl DetectArgs {
         Ok(Settings {
             classes,
             region,
+            foreground: Foreground::AboveBackground,
             margin_px,
             contacts: ContactRule {
                 tol_px,
@@ -289,12 +309,14 @@ fn process(
         }
         None => input::channel(&polar_image, args.channel),
     };
-    let bright_field = bright.is_some()
-        || args
-            .stress_channel
-            .is_some_and(|stress| stress != args.channel);
     let mut settings = settings.clone();
-    if bright_field && settings.contacts.darkness_max.is_none() {
+    settings.foreground = match args.picture {
+        PictureKind::BrightField => Foreground::LocalMean,
+        PictureKind::Polarized => Foreground::AboveBackground,
+        PictureKind::Auto if bright.is_some() => Foreground::LocalMean,
+        PictureKind::Auto => Foreground::guess(&detect_on),
+    };
+    if settings.foreground == Foreground::LocalMean && settings.contacts.darkness_max.is_none() {
         settings.contacts.darkness_max = Some(contacts::DEFAULT_DARKNESS_MAX);
     }
     let settings = &settings;
@@ -310,6 +332,7 @@ fn process(
             "radius_px": settings.classes.iter().map(|c| [c.min, c.max]).collect::<Vec<_>>(),
             "channel": args.channel,
             "stress_channel": args.stress_channel.unwrap_or(args.channel),
+            "foreground": settings.foreground,
             "margin_px": settings.margin_px,
             "contacts": settings.contacts,
             "calibration": args.calibration.as_ref().map(|p| p.display().to_string()),

@@ -1,7 +1,7 @@
 //! From an image to the disks of the packing: Hough candidates per size class, refinement,
 //! duplicates and overlaps resolved, the packing's region, disks cut by the image edge.
 
-use super::hough::{self, Circle};
+use super::hough::{self, Circle, Foreground};
 use super::refine::{self, Refined};
 use crate::stress::g2::GreyImage;
 use rayon::prelude::*;
@@ -218,16 +218,18 @@ fn first_pass(
     Err(first)
 }
 
-/// Finds the disks of `image` in the size `classes` within `region`.
+/// Finds the disks of `image` in the size `classes` within `region`; `foreground` says how
+/// they stand out.
 pub fn detect(
     image: &GreyImage,
     classes: &[RadiusRange],
     region: Region,
+    foreground: Foreground,
 ) -> anyhow::Result<Detection> {
     let mut candidates: Vec<(Circle, usize)> = Vec::new();
     for (k, class) in classes.iter().enumerate() {
         candidates.extend(
-            hough::find_circles(image, class.min, class.max)?
+            hough::find_circles(image, class.min, class.max, foreground)?
                 .into_iter()
                 .map(|c| (c, k)),
         );

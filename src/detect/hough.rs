@@ -8,7 +8,7 @@
 //! cut by contacts scatter over several cells. What works on packings (tried on rendered
 //! packings at 20 to 63 px per diameter, see `photonet validate`):
 //!
-//! * **Binarize against the local mean.** A pixel is foreground when it is brighter than the
+//! * **Binarize against the local mean** ([`Foreground::LocalMean`], bright-field pictures). A pixel is foreground when it is brighter than the
 //!   box-filtered mean over a window of two largest diameters. In a packing that mean lies
 //!   between the disk and gap levels and follows uneven lighting, and a thin gap, darker than
 //!   its surroundings, stays background. Noise inside a disk never crosses the threshold, so
@@ -26,8 +26,9 @@
 //!   the gaps, a disk found twice) are rejected by the rim check of the refinement and by the
 //!   duplicate rule in [`super::disks`].
 //!
-//! The mask needs disks brighter than the gaps: a bright-field image, or a polarized one whose
-//! disks glow more than the background.
+//! On a polarized picture alone ([`Foreground::AboveBackground`]) the mask is instead
+//! everything brighter than the dark background: the disks must glow (light leaking through
+//! the polarizers, or fringes); disks that show nothing cannot be found.
 
 use crate::stress::g2::GreyImage;
 use anyhow::Context;
@@ -61,22 +62,83 @@ const COARSE_RADIUS_PX: f64 = 12.0;
 /// Smoothing of the mask, pixels.
 const MASK_SIGMA_PX: f64 = 1.0;
 
-/// The foreground mask against the local mean (0 or 255) and its smoothed version, which the
-/// transform sees.
-fn prepare(raw: &Mat, r_max: f64) -> opencv::Result<(Mat, Mat)> {
-    let window = ((MEAN_WINDOW_DIAMETERS * 2.0 * r_max) as i32).max(3) | 1;
-    let mut mean = Mat::default();
-    imgproc::box_filter(
-        raw,
-        &mut mean,
-        core::CV_32F,
-        core::Size::new(window, window),
-        core::Point::new(-1, -1),
-        true,
-        core::BORDER_REFLECT,
-    )?;
+/// How the disks stand out of the picture the candidates are searched on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Foreground {
+    /// A bright-field picture: disks bright, gaps dark; foreground is brighter than the local
+    /// mean.
+    LocalMean,
+    /// A polarized (dark-field) picture: disks glow faintly (light leaking through the
+    /// polarizers) or show fringes on a dark background; foreground is, after a 1 px
+    /// Gaussian, brighter than the background (the 2nd percentile) by 6 standard deviations
+    /// of the smoothed noise, measured on the darkest tenth of the picture. Unloaded disks
+    /// that do not glow cannot be found this way: take a bright-field picture.
+    AboveBackground,
+}
+
+impl Foreground {
+    /// Bright-field when the median pixel is nearer the bright end (98th percentile) than the
+    /// dark end (2nd percentile): most of a bright-field packing is disk, most of a dark-field
+    /// picture is dark.
+    pub fn guess(image: &GreyImage) -> Foreground {
+        let (dark, median, bright) = (
+            percentile(&image.data, 0.02),
+            percentile(&image.data, 0.5),
+            percentile(&image.data, 0.98),
+        );
+        if bright - median < median - dark {
+            Foreground::LocalMean
+        } else {
+            Foreground::AboveBackground
+        }
+    }
+}
+
+/// The foreground mask (0 or 255) and its smoothed version, which the transform sees.
+fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat, Mat)> {
     let mut mask = Mat::default();
-    core::compare(raw, &mean, &mut mask, core::CMP_GT)?;
+    match foreground {
+        Foreground::LocalMean => {
+            let window = ((MEAN_WINDOW_DIAMETERS * 2.0 * r_max) as i32).max(3) | 1;
+            let mut mean = Mat::default();
+            imgproc::box_filter(
+                raw,
+                &mut mean,
+                core::CV_32F,
+                core::Size::new(window, window),
+                core::Point::new(-1, -1),
+                true,
+                core::BORDER_REFLECT,
+            )?;
+            core::compare(raw, &mean, &mut mask, core::CMP_GT)?;
+        }
+        Foreground::AboveBackground => {
+            let mut smooth = Mat::default();
+            imgproc::gaussian_blur(
+                raw,
+                &mut smooth,
+                core::Size::new(0, 0),
+                MASK_SIGMA_PX,
+                MASK_SIGMA_PX,
+                core::BORDER_REFLECT,
+            )?;
+            let (s, r) = (smooth.data_typed::<f32>()?, raw.data_typed::<f32>()?);
+            let dark = percentile(s, 0.1);
+            let background = percentile(s, 0.02);
+            let residual: Vec<f32> = s
+                .iter()
+                .zip(r)
+                .filter(|(a, _)| **a <= dark)
+                .map(|(a, b)| (b - a).abs())
+                .collect();
+            let noise = 1.4826 * percentile(&residual, 0.5) as f64;
+            // A Gaussian of σ px averages over about 4π σ² pixels.
+            let smoothed_noise = noise / (4.0 * std::f64::consts::PI).sqrt() / MASK_SIGMA_PX;
+            let level = background as f64 + (6.0 * smoothed_noise).max(1.0 / 255.0);
+            core::compare(&smooth, &core::Scalar::all(level), &mut mask, core::CMP_GT)?;
+        }
+    }
     let mut smooth = Mat::default();
     imgproc::gaussian_blur(
         &mask,
@@ -87,6 +149,17 @@ fn prepare(raw: &Mat, r_max: f64) -> opencv::Result<(Mat, Mat)> {
         core::BORDER_REFLECT,
     )?;
     Ok((mask, smooth))
+}
+
+/// The fraction-`q` percentile of `values` (a subsample of at most 200 000).
+fn percentile(values: &[f32], q: f64) -> f32 {
+    let step = (values.len() / 200_000).max(1);
+    let mut sample: Vec<f32> = values.iter().step_by(step).copied().collect();
+    if sample.is_empty() {
+        return 0.0;
+    }
+    sample.sort_unstable_by(f32::total_cmp);
+    sample[((sample.len() - 1) as f64 * q).round() as usize]
 }
 
 /// Centres where the mask's distance to the background peaks within [0.7 r_min, 1.15 r_max]:
@@ -151,7 +224,12 @@ fn distance_peaks(mask: &Mat, r_min: f64, r_max: f64) -> opencv::Result<Vec<Circ
 /// Large disks are searched for on a picture shrunk by an integer factor (pixel averaging) that
 /// brings r_min down to about [`COARSE_RADIUS_PX`]: the transform's cost grows with the radius,
 /// and the refinement works on the full picture anyway.
-pub fn find_circles(image: &GreyImage, r_min: f64, r_max: f64) -> anyhow::Result<Vec<Circle>> {
+pub fn find_circles(
+    image: &GreyImage,
+    r_min: f64,
+    r_max: f64,
+    foreground: Foreground,
+) -> anyhow::Result<Vec<Circle>> {
     let scale = (r_min / COARSE_RADIUS_PX).floor().max(1.0);
     let run = || -> opencv::Result<Vec<Circle>> {
         let full =
@@ -171,7 +249,7 @@ pub fn find_circles(image: &GreyImage, r_min: f64, r_max: f64) -> anyhow::Result
             full.try_clone()?
         };
         let (r_min, r_max) = (r_min / scale, r_max / scale);
-        let (mask, prepared) = prepare(&raw, r_max)?;
+        let (mask, prepared) = prepare(&raw, r_max, foreground)?;
         let mut found = Vector::<core::Vec3f>::new();
         imgproc::hough_circles(
             &prepared,

@@ -40,6 +40,8 @@ pub struct Settings {
     pub classes: Vec<RadiusRange>,
     /// Where the packing is.
     pub region: Region,
+    /// How the disks stand out of the detection picture.
+    pub foreground: hough::Foreground,
     /// Pixels next to the rim left out of each disk's G².
     pub margin_px: f64,
     /// The contact rule.
@@ -78,7 +80,12 @@ pub fn analyse(
             stress.height
         );
     }
-    let detection = disks::detect(detect_on, &settings.classes, settings.region)?;
+    let detection = disks::detect(
+        detect_on,
+        &settings.classes,
+        settings.region,
+        settings.foreground,
+    )?;
     if detection.disks.is_empty() {
         let ranges: Vec<String> = settings
             .classes

@@ -150,6 +150,7 @@ pub fn settings(case: &Case, calibration: Option<Calibration>) -> Settings {
     Settings {
         classes: classes.clone(),
         region: Region::LargestCluster,
+        foreground: super::hough::Foreground::LocalMean,
         margin_px: case
             .margin_px
             .unwrap_or_else(|| super::default_margin_px(&classes)),
