@@ -95,38 +95,37 @@ impl ContactLaw {
         let spin = arm[0] * pair.omega[0] + arm[1] * pair.omega[1];
         let v = [pair.v[0] - spin * t[0], pair.v[1] - spin * t[1]];
         let vn = v[0] * n[0] + v[1] * n[1];
-        let vt = [v[0] - vn * n[0], v[1] - vn * n[1]];
+        let vt = v[0] * t[0] + v[1] * t[1];
         let reduced = pair.reduced_mass;
         let f_n = normal::normal_force(self.kn, self.gamma, overlap, vn, reduced);
         let (f_t, sliding) = if self.mu > 0.0 {
-            let mut spring = *xi;
+            // The stored spring is a vector: its projection on the current tangent.
+            let mut spring = xi[0] * t[0] + xi[1] * t[1];
             if advance {
-                spring[0] += vt[0] * self.dt;
-                spring[1] += vt[1] * self.dt;
+                spring += vt * self.dt;
             }
             let out = tangential::tangential_force(
                 self.kt,
                 self.gamma,
                 self.mu,
                 f_n,
-                n,
                 vt,
                 reduced,
                 &mut spring,
             );
             if advance {
-                *xi = spring;
+                *xi = [spring * t[0], spring * t[1]];
             }
             out
         } else {
-            ([0.0, 0.0], false)
+            (0.0, false)
         };
-        let cross = n[0] * f_t[1] - n[1] * f_t[0];
+        // n × (F_t t) = F_t, since n × t = 1.
         Some(Contact {
-            force: [f_n * n[0] + f_t[0], f_n * n[1] + f_t[1]],
-            torque: [-arm[0] * cross, -arm[1] * cross],
+            force: [f_n * n[0] + f_t * t[0], f_n * n[1] + f_t * t[1]],
+            torque: [-arm[0] * f_t, -arm[1] * f_t],
             normal: f_n,
-            tangential: f_t[0] * t[0] + f_t[1] * t[1],
+            tangential: f_t,
             sliding,
             overlap,
             arm_i: [-arm[0] * n[0], -arm[0] * n[1]],
