@@ -303,7 +303,7 @@ impl System {
     fn load(&self, s: &mut Scratch) {
         let n = self.len();
         let total = n + self.wall_disks();
-        let dt = self.params.dt_internal();
+        let inverse_dt = 1.0 / self.params.dt_internal();
         if s.radius.len() != total {
             s.radius = self.radius.clone();
             s.radius.resize(total, 0.5);
@@ -321,8 +321,8 @@ impl System {
         s.py.extend_from_slice(&self.y.r[0]);
         for (k, d) in s.disks[..n].iter_mut().enumerate() {
             d.p = [self.x.r[0][k], self.y.r[0][k]];
-            d.v = [self.x.r[1][k] / dt, self.y.r[1][k] / dt];
-            d.omega = self.angle.r[1][k] / dt;
+            d.v = [self.x.r[1][k] * inverse_dt, self.y.r[1][k] * inverse_dt];
+            d.omega = self.angle.r[1][k] * inverse_dt;
             d.radius = self.radius[k];
         }
         for k in 0..self.wall_disks() {

@@ -84,8 +84,7 @@ impl ContactLaw {
             return None;
         }
         let r = r2.sqrt();
-        let inverse_r = 1.0 / r;
-        let n = [pair.d[0] * inverse_r, pair.d[1] * inverse_r];
+        let n = [pair.d[0] / r, pair.d[1] / r];
         let t = [-n[1], n[0]];
         let overlap = reach - r;
         let arm = [
