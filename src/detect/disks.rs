@@ -326,9 +326,11 @@ pub fn detect(
             || c.y + c.r > image.height as f64 - 0.5;
     }
     out.disks.sort_by(|a, b| {
-        (a.circle.y.round(), a.circle.x)
-            .partial_cmp(&(b.circle.y.round(), b.circle.x))
-            .unwrap()
+        a.circle
+            .y
+            .round()
+            .total_cmp(&b.circle.y.round())
+            .then(a.circle.x.total_cmp(&b.circle.x))
     });
     Ok(out)
 }
