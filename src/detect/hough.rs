@@ -114,15 +114,7 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
             core::compare(raw, &mean, &mut mask, core::CMP_GT)?;
         }
         Foreground::AboveBackground => {
-            let mut smooth = Mat::default();
-            imgproc::gaussian_blur(
-                raw,
-                &mut smooth,
-                core::Size::new(0, 0),
-                MASK_SIGMA_PX,
-                MASK_SIGMA_PX,
-                core::BORDER_REFLECT,
-            )?;
+            let smooth = gaussian(raw)?;
             let (s, r) = (smooth.data_typed::<f32>()?, raw.data_typed::<f32>()?);
             let dark = percentile(s, 0.1);
             let background = percentile(s, 0.02);
@@ -139,16 +131,22 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
             core::compare(&smooth, &core::Scalar::all(level), &mut mask, core::CMP_GT)?;
         }
     }
+    let smooth = gaussian(&mask)?;
+    Ok((mask, smooth))
+}
+
+/// `image` smoothed by a Gaussian of σ = [`MASK_SIGMA_PX`].
+fn gaussian(image: &Mat) -> opencv::Result<Mat> {
     let mut smooth = Mat::default();
     imgproc::gaussian_blur(
-        &mask,
+        image,
         &mut smooth,
         core::Size::new(0, 0),
         MASK_SIGMA_PX,
         MASK_SIGMA_PX,
         core::BORDER_REFLECT,
     )?;
-    Ok((mask, smooth))
+    Ok(smooth)
 }
 
 /// The fraction-`q` percentile of `values` (a subsample of at most 200 000).
