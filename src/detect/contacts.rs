@@ -12,11 +12,7 @@ use crate::stress::g2::GreyImage;
 /// pull the rim in, by ≈ 1.2 px² / r), so the tolerance is generous and the gap test of the
 /// detection image ([`DEFAULT_DARKNESS_MAX`]) removes the near misses.
 pub fn default_tol_px(classes: &[RadiusRange]) -> f64 {
-    let smallest = classes
-        .iter()
-        .map(|c| c.min + c.max)
-        .fold(f64::INFINITY, f64::min);
-    (0.02 * smallest).max(1.5)
+    (0.02 * super::disks::smallest_diameter(classes)).max(1.5)
 }
 
 /// The default largest [`gap_darkness`] of a contact, when the disks are found on a
@@ -55,12 +51,10 @@ impl Levels {
             .filter_map(|d| super::refine::sample(image, d.circle.x, d.circle.y))
             .collect();
         centres.sort_unstable_by(f64::total_cmp);
-        let step = (image.data.len() / 100_000).max(1);
-        let mut all: Vec<f32> = image.data.iter().step_by(step).copied().collect();
-        all.sort_unstable_by(f32::total_cmp);
+        let [gap] = super::percentiles(&image.data, [0.02]);
         Levels {
             disk: centres.get(centres.len() / 2).copied().unwrap_or(1.0),
-            gap: all[all.len() / 50] as f64,
+            gap: gap as f64,
         }
     }
 }

@@ -16,6 +16,14 @@ pub struct RadiusRange {
     pub max: f64,
 }
 
+/// The middle diameter of the smallest size class, pixels (∞ without classes).
+pub fn smallest_diameter(classes: &[RadiusRange]) -> f64 {
+    classes
+        .iter()
+        .map(|c| c.min + c.max)
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// A rectangle in pixel coordinates.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Roi {

@@ -82,11 +82,7 @@ impl Foreground {
     /// dark end (2nd percentile): most of a bright-field packing is disk, most of a dark-field
     /// picture is dark.
     pub fn guess(image: &GreyImage) -> Foreground {
-        let (dark, median, bright) = (
-            percentile(&image.data, 0.02),
-            percentile(&image.data, 0.5),
-            percentile(&image.data, 0.98),
-        );
+        let [dark, median, bright] = super::percentiles(&image.data, [0.02, 0.5, 0.98]);
         if bright - median < median - dark {
             Foreground::LocalMean
         } else {
@@ -116,15 +112,15 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
         Foreground::AboveBackground => {
             let smooth = gaussian(raw)?;
             let (s, r) = (smooth.data_typed::<f32>()?, raw.data_typed::<f32>()?);
-            let dark = percentile(s, 0.1);
-            let background = percentile(s, 0.02);
+            let [background, dark] = super::percentiles(s, [0.02, 0.1]);
             let residual: Vec<f32> = s
                 .iter()
                 .zip(r)
                 .filter(|(a, _)| **a <= dark)
                 .map(|(a, b)| (b - a).abs())
                 .collect();
-            let noise = 1.4826 * percentile(&residual, 0.5) as f64;
+            let [median] = super::percentiles(&residual, [0.5]);
+            let noise = 1.4826 * median as f64;
             // A Gaussian of σ px averages over about 4π σ² pixels.
             let smoothed_noise = noise / (4.0 * std::f64::consts::PI).sqrt() / MASK_SIGMA_PX;
             let level = background as f64 + (6.0 * smoothed_noise).max(1.0 / 255.0);
@@ -147,17 +143,6 @@ fn gaussian(image: &Mat) -> opencv::Result<Mat> {
         core::BORDER_REFLECT,
     )?;
     Ok(smooth)
-}
-
-/// The fraction-`q` percentile of `values` (a subsample of at most 200 000).
-fn percentile(values: &[f32], q: f64) -> f32 {
-    let step = (values.len() / 200_000).max(1);
-    let mut sample: Vec<f32> = values.iter().step_by(step).copied().collect();
-    if sample.is_empty() {
-        return 0.0;
-    }
-    sample.sort_unstable_by(f32::total_cmp);
-    sample[((sample.len() - 1) as f64 * q).round() as usize]
 }
 
 /// Centres where the mask's distance to the background peaks within [0.7 r_min, 1.15 r_max]:

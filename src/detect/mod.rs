@@ -26,11 +26,19 @@ use serde_json::{json, Value};
 
 /// The default G² margin: 2.5% of the smallest class's middle diameter, at least 1 px.
 pub fn default_margin_px(classes: &[RadiusRange]) -> f64 {
-    let smallest = classes
-        .iter()
-        .map(|c| c.min + c.max)
-        .fold(f64::INFINITY, f64::min);
-    (0.025 * smallest).max(1.0)
+    (0.025 * disks::smallest_diameter(classes)).max(1.0)
+}
+
+/// The fraction-`q` percentiles of `values`, from one sorted subsample of at most 200 000
+/// (0 for no values).
+pub(crate) fn percentiles<const N: usize>(values: &[f32], qs: [f64; N]) -> [f32; N] {
+    let step = (values.len() / 200_000).max(1);
+    let mut sample: Vec<f32> = values.iter().step_by(step).copied().collect();
+    if sample.is_empty() {
+        return [0.0; N];
+    }
+    sample.sort_unstable_by(f32::total_cmp);
+    qs.map(|q| sample[((sample.len() - 1) as f64 * q).round() as usize])
 }
 
 /// Everything `photonet detect` decides, apart from the files.
