@@ -51,12 +51,19 @@ impl Gear {
     }
 
     /// The Taylor predictor, advancing every coordinate by one step.
+    #[inline]
     pub fn predict(&mut self) {
         let [r0, r1, r2, r3] = &mut self.r;
-        for k in 0..r0.len() {
-            r0[k] += r1[k] + r2[k] + r3[k];
-            r1[k] += 2.0 * r2[k] + 3.0 * r3[k];
-            r2[k] += 3.0 * r3[k];
+        // Zipped iterators: no bounds checks, so the loop vectorizes.
+        for (((q0, q1), q2), &q3) in r0
+            .iter_mut()
+            .zip(r1.iter_mut())
+            .zip(r2.iter_mut())
+            .zip(&*r3)
+        {
+            *q0 += *q1 + *q2 + q3;
+            *q1 += 2.0 * *q2 + 3.0 * q3;
+            *q2 += 3.0 * q3;
         }
     }
 
@@ -65,12 +72,17 @@ impl Gear {
     pub fn correct(&mut self, accel: impl Fn(usize) -> f64, dt: f64) {
         let half_dt2 = 0.5 * dt * dt;
         let [r0, r1, r2, r3] = &mut self.r;
-        for k in 0..r0.len() {
-            let delta = half_dt2 * accel(k) - r2[k];
-            r0[k] += CORRECTOR[0] * delta;
-            r1[k] += CORRECTOR[1] * delta;
-            r2[k] += delta;
-            r3[k] += CORRECTOR[3] * delta;
+        let coordinates = r0
+            .iter_mut()
+            .zip(r1.iter_mut())
+            .zip(r2.iter_mut())
+            .zip(r3.iter_mut());
+        for (k, (((q0, q1), q2), q3)) in coordinates.enumerate() {
+            let delta = half_dt2 * accel(k) - *q2;
+            *q0 += CORRECTOR[0] * delta;
+            *q1 += CORRECTOR[1] * delta;
+            *q2 += delta;
+            *q3 += CORRECTOR[3] * delta;
         }
     }
 

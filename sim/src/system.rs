@@ -300,6 +300,7 @@ impl System {
     }
 
     /// Fills the scratch arrays with the current Gear values (positions, velocities) of every disk.
+    #[inline(always)]
     fn load(&self, s: &mut Scratch) {
         let n = self.len();
         let total = n + self.wall_disks();
@@ -319,11 +320,19 @@ impl System {
         s.px.extend_from_slice(&self.x.r[0]);
         s.py.clear();
         s.py.extend_from_slice(&self.y.r[0]);
-        for (k, d) in s.disks[..n].iter_mut().enumerate() {
-            d.p = [self.x.r[0][k], self.y.r[0][k]];
-            d.v = [self.x.r[1][k] * inverse_dt, self.y.r[1][k] * inverse_dt];
-            d.omega = self.angle.r[1][k] * inverse_dt;
-            d.radius = self.radius[k];
+        let (x, y) = (&self.x.r, &self.y.r);
+        let mobile = s.disks[..n]
+            .iter_mut()
+            .zip(x[0].iter().zip(&y[0]))
+            .zip(x[1].iter().zip(&y[1]))
+            .zip(self.angle.r[1].iter().zip(&self.radius));
+        for (((d, (&x, &y)), (&vx, &vy)), (&spin, &radius)) in mobile {
+            *d = Disk {
+                p: [x, y],
+                v: [vx * inverse_dt, vy * inverse_dt],
+                omega: spin * inverse_dt,
+                radius,
+            };
         }
         for k in 0..self.wall_disks() {
             let (_, p, v) = self.wall_disk(k);
@@ -338,10 +347,9 @@ impl System {
         }
     }
 
-    /// The pair of disks i, j (reduced mass m̄) as the contact law sees it.
+    /// The pair of disks a, b (reduced mass m̄) as the contact law sees it.
     #[inline]
-    fn pair(s: &Scratch, i: usize, j: usize, reduced_mass: f64) -> Pair {
-        let (a, b) = (&s.disks[i], &s.disks[j]);
+    fn pair(a: &Disk, b: &Disk, reduced_mass: f64) -> Pair {
         Pair {
             d: [a.p[0] - b.p[0], a.p[1] - b.p[1]],
             radius: [a.radius, b.radius],
@@ -353,7 +361,33 @@ impl System {
 
     /// One time step: predict, move the walls, evaluate the contact forces at the predicted state
     /// (advancing the springs), correct.
+    ///
+    /// On x86-64 processors with AVX2 the step runs as code compiled for them: the same
+    /// arithmetic in the same order (no fused multiply–add), so the same bits, in about a quarter
+    /// fewer instructions (three-operand forms, four-wide predictor and corrector).
     pub fn step(&mut self, s: &mut Scratch) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked just above.
+            unsafe { self.step_avx2(s) };
+            return;
+        }
+        self.step_portable(s);
+    }
+
+    /// [`System::step`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The processor must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(&mut self, s: &mut Scratch) {
+        self.step_portable(s);
+    }
+
+    /// [`System::step`] for any processor; inlined into each compiled variant.
+    #[inline(always)]
+    fn step_portable(&mut self, s: &mut Scratch) {
         let n = self.len();
         let dt = self.params.dt_internal();
         let law = ContactLaw::new(&self.params);
@@ -368,8 +402,11 @@ impl System {
         }
         s.force.clear();
         s.force.resize(n, [0.0; 3]);
+        // The hot loop: slices held in registers, and a plain comparison for the maximum
+        // (`f64::max` spends instructions on NaN rules a blow-up check does not need).
         let mut max_overlap: f64 = 0.0;
         let list = &mut self.list;
+        let (disks, force) = (&s.disks[..], &mut s.force[..]);
         for ((p, spring), &m) in list
             .pairs
             .iter()
@@ -377,17 +414,19 @@ impl System {
             .zip(&list.reduced_mass)
         {
             let (i, j) = (p.0 as usize, p.1 as usize);
-            let pair = Self::pair(s, i, j, m);
+            let pair = Self::pair(&disks[i], &disks[j], m);
             match law.evaluate(&pair, spring, true) {
                 None => *spring = [0.0, 0.0],
                 Some(c) => {
-                    max_overlap = max_overlap.max(c.overlap);
-                    let fi = &mut s.force[i];
+                    if c.overlap > max_overlap {
+                        max_overlap = c.overlap;
+                    }
+                    let fi = &mut force[i];
                     fi[0] += c.force[0];
                     fi[1] += c.force[1];
                     fi[2] += c.torque[0];
                     if j < n {
-                        let fj = &mut s.force[j];
+                        let fj = &mut force[j];
                         fj[0] -= c.force[0];
                         fj[1] -= c.force[1];
                         fj[2] += c.torque[1];
@@ -425,7 +464,8 @@ impl System {
         for ((p, spring), &mass) in list.pairs.iter().zip(&list.spring).zip(&list.reduced_mass) {
             let (i, j) = (p.0 as usize, p.1 as usize);
             let mut xi = *spring;
-            let Some(c) = law.evaluate(&Self::pair(&s, i, j, mass), &mut xi, false) else {
+            let Some(c) = law.evaluate(&Self::pair(&s.disks[i], &s.disks[j], mass), &mut xi, false)
+            else {
                 continue;
             };
             m.net_force[i][0] += c.force[0];

@@ -67,6 +67,9 @@ pub struct DemBench {
     /// Skip the peer.
     #[arg(long)]
     pub no_peer: bool,
+    /// Rounds, each timing photonet and then the peer; the best of each is compared.
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
 }
 
 /// Arguments of `photonet bench analysis`.
@@ -388,14 +391,47 @@ fn dem(args: &DemBench) -> anyhow::Result<()> {
         system.step(&mut scratch);
     }
     system.wall_speed = params.vc / tau;
-    let builds = system.list.builds;
-    let start = Instant::now();
-    for _ in 0..steps {
-        system.step(&mut scratch);
-    }
-    let seconds = start.elapsed().as_secs_f64();
     let n = system.len();
-    let m = system.measure();
+    let repeat = args.repeat.max(1);
+    // Rounds interleave photonet and the peer, so that a busy spell of a shared machine slows
+    // both; each round times photonet from the same prepared state.
+    let mut ours = Vec::with_capacity(repeat);
+    let mut peer = Vec::with_capacity(repeat);
+    let mut timed = system.clone();
+    for round in 1..=repeat {
+        if round > 1 {
+            timed = system.clone();
+        }
+        let builds = timed.list.builds;
+        let mut scratch = Scratch::default();
+        let start = Instant::now();
+        for _ in 0..steps {
+            timed.step(&mut scratch);
+        }
+        let seconds = start.elapsed().as_secs_f64();
+        let rate = n as f64 * steps as f64 / seconds;
+        println!(
+            "round {round}: photonet {steps} steps in {seconds:.2} s on one thread, {} list builds: \
+             {rate:.0} particle-steps/s",
+            timed.list.builds - builds
+        );
+        ours.push(rate);
+        if !args.no_peer {
+            match lammps(&args.peer, l) {
+                Ok((rate, report)) => {
+                    if round == 1 {
+                        for line in report.lines() {
+                            println!("  LAMMPS peer: {line}");
+                        }
+                    }
+                    println!("round {round}: LAMMPS {rate:.0} particle-steps/s");
+                    peer.push(rate);
+                }
+                Err(e) => println!("LAMMPS peer: {e:#}"),
+            }
+        }
+    }
+    let m = timed.measure();
     let mut per_disk = vec![0u32; n];
     for c in &m.contacts {
         per_disk[c.i] += 1;
@@ -405,13 +441,11 @@ fn dem(args: &DemBench) -> anyhow::Result<()> {
     }
     let z = per_disk.iter().sum::<u32>() as f64 / n as f64;
     println!(
-        "photonet DEM, L = {l}: {n} disks, {steps} steps in {seconds:.2} s on one thread; rho {:.4}, \
-         Z = {z:.2} contacts per disk (walls included), {:.2} listed pairs per disk, {} list builds",
-        system.rho(),
-        system.list.pairs.len() as f64 / n as f64,
-        system.list.builds - builds
+        "photonet DEM, L = {l}: {n} disks at the end of the run: rho {:.4}, Z = {z:.2} contacts \
+         per disk (walls included), {:.2} listed pairs per disk",
+        timed.rho(),
+        timed.list.pairs.len() as f64 / n as f64,
     );
-    let ours = n as f64 * steps as f64 / seconds;
     // Ensemble throughput: one independent copy per core, as `photonet simulate` runs them.
     let cores = rayon::current_num_threads();
     let copies: Vec<System> = (0..cores).map(|_| system.clone()).collect();
@@ -424,40 +458,65 @@ fn dem(args: &DemBench) -> anyhow::Result<()> {
     });
     let ensemble = (cores * n) as f64 * steps as f64 / start.elapsed().as_secs_f64();
     println!("ensemble throughput, {cores} realizations on {cores} cores: {ensemble:.0} particle-steps/s");
-    if !args.no_peer {
-        let script = args.peer.join("run.sh");
-        match Command::new("bash")
-            .arg(&script)
-            .arg(l.to_string())
-            .output()
-        {
-            Ok(out) if out.status.success() => {
-                let text = String::from_utf8_lossy(&out.stdout);
-                for line in text.lines() {
-                    println!("  LAMMPS peer: {line}");
-                }
-                let peer = text
-                    .lines()
-                    .rev()
-                    .find_map(|l| l.strip_prefix("particle-steps/s: "))
-                    .and_then(|v| v.trim().parse::<f64>().ok());
-                match peer {
-                    Some(p) => println!("ratio photonet / LAMMPS: {:.2}", ours / p),
-                    None => println!("LAMMPS peer printed no particle-steps/s line"),
-                }
-            }
-            Ok(out) => println!(
-                "LAMMPS peer failed: {}",
-                String::from_utf8_lossy(&out.stderr)
-                    .lines()
-                    .last()
-                    .unwrap_or("")
-            ),
-            Err(e) => println!("LAMMPS peer not run: {e}"),
-        }
+    let best = |rates: &[f64]| rates.iter().copied().fold(0.0, f64::max);
+    let spread = |rates: &[f64]| {
+        let lo = rates.iter().copied().fold(f64::INFINITY, f64::min);
+        format!("{:.1}–{:.1} M", lo / 1e6, best(rates) / 1e6)
+    };
+    let ours_best = best(&ours);
+    println!(
+        "photonet best of {}: {ours_best:.0} particle-steps/s (rounds {})",
+        ours.len(),
+        spread(&ours)
+    );
+    if !peer.is_empty() {
+        println!(
+            "LAMMPS best of {}: {:.0} particle-steps/s (rounds {})",
+            peer.len(),
+            best(&peer),
+            spread(&peer)
+        );
+        let rounds: Vec<String> = ours
+            .iter()
+            .zip(&peer)
+            .map(|(a, b)| format!("{:.2}", a / b))
+            .collect();
+        println!(
+            "ratio photonet / LAMMPS: {:.2} (best against best; per round {})",
+            ours_best / best(&peer),
+            rounds.join(", ")
+        );
     }
+    let ours = ours_best;
     println!("particle-steps/s: {ours:.0}");
     Ok(())
+}
+
+/// One run of the LAMMPS peer's `run.sh` at wall length `l`: its particle-steps per second and
+/// its report.
+fn lammps(peer: &Path, l: usize) -> anyhow::Result<(f64, String)> {
+    let script = peer.join("run.sh");
+    let out = Command::new("bash")
+        .arg(&script)
+        .arg(l.to_string())
+        .output()
+        .with_context(|| format!("cannot run {}", script.display()))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        anyhow::bail!(
+            "{} failed: {}",
+            script.display(),
+            err.lines().last().unwrap_or("")
+        );
+    }
+    let rate = text
+        .lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("particle-steps/s: "))
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .with_context(|| format!("{} printed no particle-steps/s line", script.display()))?;
+    Ok((rate, text.into_owned()))
 }
 
 /// A reference packing of L = 50 (1999 disks) compressed quickly to ρ = 0.9, rendered with the

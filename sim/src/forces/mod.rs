@@ -36,6 +36,32 @@ pub struct Pair {
     pub reduced_mass: f64,
 }
 
+/// Where two touching disks meet.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Geometry {
+    /// Unit normal **n** = (**r**_i − **r**_j)/r_ij.
+    pub n: [f64; 2],
+    /// Overlap x = r_i + r_j − r_ij, d_ave.
+    pub overlap: f64,
+}
+
+impl Geometry {
+    /// The contact of disks whose centres are `d` = **r**_i − **r**_j apart and whose radii add
+    /// up to `reach`, or `None` when they do not touch.
+    #[inline]
+    pub fn of(d: [f64; 2], reach: f64) -> Option<Geometry> {
+        let r2 = d[0] * d[0] + d[1] * d[1];
+        if r2 >= reach * reach {
+            return None;
+        }
+        let r = r2.sqrt();
+        Some(Geometry {
+            n: [d[0] / r, d[1] / r],
+            overlap: reach - r,
+        })
+    }
+}
+
 /// The result for a pair in contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Contact {
@@ -68,25 +94,31 @@ impl ContactLaw {
     }
 
     /// The force between the disks of `pair`, or `None` when they do not touch (then the spring
-    /// `xi` must be reset by the caller). With `advance`, the spring first grows by **v**_t Δt
-    /// (a time step, with the velocity of the predicted state); without, it is only read (a
-    /// measurement of the current state).
+    /// `xi` must be reset by the caller): [`Geometry::of`] then [`ContactLaw::force`].
+    #[inline]
+    pub fn evaluate(&self, pair: &Pair, xi: &mut [f64; 2], advance: bool) -> Option<Contact> {
+        let geometry = Geometry::of(pair.d, pair.radius[0] + pair.radius[1])?;
+        Some(self.force(pair, &geometry, xi, advance))
+    }
+
+    /// The force between the touching disks of `pair` with contact `geometry`. With `advance`,
+    /// the spring `xi` first grows by **v**_t Δt (a time step, with the velocity of the predicted
+    /// state); without, it is only read (a measurement of the current state).
     ///
     /// The contact point lies in the middle of the overlap, at distance a_i = r_i − x/2 from i's
     /// centre, so the relative velocity there is **v**_i − **v**_j − (a_i ω_i + a_j ω_j) **t** and
     /// the torques are τ_i = −a_i (**n** × **F**_t), τ_j = −a_j (**n** × **F**_t): both
     /// disks apply the same force at the same point, so angular momentum is conserved.
     #[inline]
-    pub fn evaluate(&self, pair: &Pair, xi: &mut [f64; 2], advance: bool) -> Option<Contact> {
-        let r2 = pair.d[0] * pair.d[0] + pair.d[1] * pair.d[1];
-        let reach = pair.radius[0] + pair.radius[1];
-        if r2 >= reach * reach {
-            return None;
-        }
-        let r = r2.sqrt();
-        let n = [pair.d[0] / r, pair.d[1] / r];
+    pub fn force(
+        &self,
+        pair: &Pair,
+        geometry: &Geometry,
+        xi: &mut [f64; 2],
+        advance: bool,
+    ) -> Contact {
+        let Geometry { n, overlap } = *geometry;
         let t = [-n[1], n[0]];
-        let overlap = reach - r;
         let arm = [
             pair.radius[0] - 0.5 * overlap,
             pair.radius[1] - 0.5 * overlap,
@@ -120,7 +152,7 @@ impl ContactLaw {
             (0.0, false)
         };
         // n × (F_t t) = F_t, since n × t = 1.
-        Some(Contact {
+        Contact {
             force: [f_n * n[0] + f_t * t[0], f_n * n[1] + f_t * t[1]],
             torque: [-arm[0] * f_t, -arm[1] * f_t],
             normal: f_n,
@@ -128,6 +160,6 @@ impl ContactLaw {
             sliding,
             overlap,
             arm_i: [-arm[0] * n[0], -arm[0] * n[1]],
-        })
+        }
     }
 }
