@@ -38,16 +38,18 @@ impl VerletList {
         }
     }
 
-    /// Whether some disk moved more than skin/2 since the last build (or there was none).
-    pub fn stale(&self, x: &[f64], y: &[f64]) -> bool {
-        if self.reference.len() != x.len() {
+    /// Whether some disk, at `positions` now, moved more than skin/2 since the last build (or
+    /// there was none).
+    #[inline]
+    pub fn stale(&self, positions: impl ExactSizeIterator<Item = [f64; 2]>) -> bool {
+        if self.reference.len() != positions.len() {
             return true;
         }
         let limit = 0.25 * self.skin * self.skin;
         self.reference
             .iter()
-            .zip(x.iter().zip(y))
-            .any(|(r, (x, y))| (x - r[0]).powi(2) + (y - r[1]).powi(2) > limit)
+            .zip(positions)
+            .any(|(r, p)| (p[0] - r[0]).powi(2) + (p[1] - r[1]).powi(2) > limit)
     }
 
     /// Rebuilds the list for disks at `x, y` with radii `radius` and masses `mass`; disks

@@ -65,8 +65,6 @@ struct Disk {
 #[derive(Clone, Debug, Default)]
 pub struct Scratch {
     disks: Vec<Disk>,
-    px: Vec<f64>,
-    py: Vec<f64>,
     radius: Vec<f64>,
     mass: Vec<f64>,
     force: Vec<[f64; 3]>,
@@ -316,10 +314,6 @@ impl System {
                 .collect();
             s.disks = vec![Disk::default(); total];
         }
-        s.px.clear();
-        s.px.extend_from_slice(&self.x.r[0]);
-        s.py.clear();
-        s.py.extend_from_slice(&self.y.r[0]);
         let (x, y) = (&self.x.r, &self.y.r);
         let mobile = s.disks[..n]
             .iter_mut()
@@ -336,14 +330,21 @@ impl System {
         }
         for k in 0..self.wall_disks() {
             let (_, p, v) = self.wall_disk(k);
-            s.px.push(p[0]);
-            s.py.push(p[1]);
             s.disks[n + k] = Disk {
                 p,
                 v,
                 omega: 0.0,
                 radius: 0.5,
             };
+        }
+    }
+
+    /// Rebuilds `list` for the disks of `s` (walls from `first_wall` on) when it is stale.
+    #[inline(always)]
+    fn refresh(list: &mut VerletList, s: &Scratch, first_wall: usize) {
+        if list.stale(s.disks.iter().map(|d| d.p)) {
+            let (x, y): (Vec<f64>, Vec<f64>) = s.disks.iter().map(|d| (d.p[0], d.p[1])).unzip();
+            list.rebuild(&x, &y, &s.radius, &s.mass, first_wall);
         }
     }
 
@@ -397,9 +398,7 @@ impl System {
         self.wall_shift += self.wall_speed * dt;
         self.time += dt;
         self.load(s);
-        if self.list.stale(&s.px, &s.py) {
-            self.list.rebuild(&s.px, &s.py, &s.radius, &s.mass, n);
-        }
+        Self::refresh(&mut self.list, s, n);
         s.force.clear();
         s.force.resize(n, [0.0; 3]);
         // The hot loop: slices held in registers, and a plain comparison for the maximum
@@ -449,9 +448,7 @@ impl System {
         let n = self.len();
         let law = ContactLaw::new(&self.params);
         let mut list = self.list.clone();
-        if list.stale(&s.px, &s.py) {
-            list.rebuild(&s.px, &s.py, &s.radius, &s.mass, n);
-        }
+        Self::refresh(&mut list, &s, n);
         let mut m = Measurement {
             contacts: Vec::new(),
             net_force: vec![[0.0; 2]; n],

@@ -58,7 +58,8 @@ pub struct DemBench {
     /// Wall length L (50 → 1999 disks, 100 → 7995).
     #[arg(long = "L", default_value_t = 50)]
     pub l: usize,
-    /// Steps of the timed run (default 30000 (50/L)²).
+    /// Steps of the timed run, for photonet and the peer alike (default 150000 (50/L)², the
+    /// peer's own default: about 10 s for photonet at any L).
     #[arg(long)]
     pub steps: Option<u64>,
     /// The LAMMPS peer (shared/bench/lammps); its run.sh installs LAMMPS when missing.
@@ -67,6 +68,9 @@ pub struct DemBench {
     /// Skip the peer.
     #[arg(long)]
     pub no_peer: bool,
+    /// Verlet-list skin for photonet and the peer, mean diameters (default: photonet's).
+    #[arg(long)]
+    pub skin: Option<f64>,
     /// Rounds, each timing photonet and then the peer; the best of each is compared.
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
@@ -374,11 +378,14 @@ fn dem(args: &DemBench) -> anyhow::Result<()> {
     use photonet_sim::params::{NamedSystem, Params};
     use photonet_sim::system::{Scratch, System};
     let l = args.l;
-    let params = Params::named(NamedSystem::Reference, l);
+    let mut params = Params::named(NamedSystem::Reference, l);
+    if let Some(skin) = args.skin {
+        params.skin = skin;
+    }
     params.check().map_err(anyhow::Error::msg)?;
     let steps = args
         .steps
-        .unwrap_or((30_000.0 * (50.0 / l as f64).powi(2)).round().max(100.0) as u64);
+        .unwrap_or((150_000 * 2500 / (l * l)).max(100) as u64);
     let mut system = System::new(params, 12345);
     let mut scratch = Scratch::default();
     let tau = params.tau_c();
@@ -417,7 +424,7 @@ fn dem(args: &DemBench) -> anyhow::Result<()> {
         );
         ours.push(rate);
         if !args.no_peer {
-            match lammps(&args.peer, l) {
+            match lammps(&args.peer, l, steps, params.skin) {
                 Ok((rate, report)) => {
                     if round == 1 {
                         for line in report.lines() {
@@ -492,13 +499,16 @@ fn dem(args: &DemBench) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// One run of the LAMMPS peer's `run.sh` at wall length `l`: its particle-steps per second and
-/// its report.
-fn lammps(peer: &Path, l: usize) -> anyhow::Result<(f64, String)> {
+/// One run of the LAMMPS peer's `run.sh` at wall length `l` with Verlet skin `skin`, timing
+/// `steps` steps: its
+/// particle-steps per second and its report.
+fn lammps(peer: &Path, l: usize, steps: u64, skin: f64) -> anyhow::Result<(f64, String)> {
     let script = peer.join("run.sh");
     let out = Command::new("bash")
         .arg(&script)
         .arg(l.to_string())
+        .env("NBENCH", steps.to_string())
+        .env("SKIN", skin.to_string())
         .output()
         .with_context(|| format!("cannot run {}", script.display()))?;
     let text = String::from_utf8_lossy(&out.stdout);
