@@ -47,10 +47,8 @@ fn at_40_and_60_px_per_diameter_disks_contacts_and_g2_meet_the_targets() {
     for (px, q) in [(40.0, 1.0), (60.0, 1.0), (40.0, 1.4), (60.0, 1.4)] {
         let m = case(px, q);
         assert_geometry(&m, 0.15);
-        // Monodisperse packings meet the Spearman target (0.96–0.99 over packings); for the
-        // bidisperse ones it is at the target's edge (0.94–0.97 over packings).
-        let spearman = if q == 1.0 { 0.95 } else { 0.93 };
-        assert!(m.spearman >= spearman, "{px} px/d, q = {q}: {m:?}");
+        // The Spearman target (0.96–0.99 over packings, mono- and bidisperse).
+        assert!(m.spearman >= 0.95, "{px} px/d, q = {q}: {m:?}");
     }
 }
 
@@ -59,9 +57,11 @@ fn at_20_px_per_diameter_disks_and_contacts_are_found_and_g2_ranks_the_forces() 
     for q in [1.0, 1.4] {
         let m = case(20.0, q);
         assert_geometry(&m, 0.25);
-        // Resolution-limited: a disk of 8–10 px radius resolves its fringes poorly, and G²
-        // ranks the forces at only 0.81–0.95 over packings (README).
+        // Resolution-limited: a disk of 8–10 px radius does not resolve the fringes near its
+        // contacts, G² follows Σ f_n² more than the total force, and it ranks the forces at
+        // only 0.84–0.95 over packings (README).
         assert!(m.spearman >= 0.8, "q = {q}: {m:?}");
+        assert!(m.spearman_sum_f2 > m.spearman, "G² follows Σ f²: {m:?}");
     }
 }
 
@@ -287,7 +287,7 @@ fn the_packing_region_edge_flags_calibration_and_contact_rules_do_what_they_say(
     assert!(rows(&strict.join("spare/contacts.csv")).is_empty());
     assert!(!rows(&masked.join("spare/contacts.csv")).is_empty());
 
-    // Calibrated forces: force = (G² r² − intercept)/slope · r, with the saturated flag.
+    // Calibrated forces: force = (G² r² − intercept)/slope, with the saturated flag.
     let calibration = tmp.path().join("calibration.json");
     let out = util::run(&[
         "calibrate",
@@ -319,9 +319,9 @@ fn the_packing_region_edge_flags_calibration_and_contact_rules_do_what_they_say(
     );
     for r in rows(&calibrated.join("polar/particles.csv")) {
         let get = |k: &str| r[k].parse::<f64>().unwrap();
-        let x = ((get("g2") * get("r") * get("r") - intercept) / slope).max(0.0);
+        let f = ((get("g2") * get("r") * get("r") - intercept) / slope).max(0.0);
         assert!(
-            (get("force") - x * get("r")).abs() <= 1e-6 * (1.0 + get("force")),
+            (get("force") - f).abs() <= 1e-6 * (1.0 + get("force")),
             "{r:?}"
         );
         assert!(r["saturated"] == "0" || r["saturated"] == "1");

@@ -68,7 +68,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     };
     write(&c, &args.out)?;
     println!(
-        "G² r² = {:.4e} · F/r + {:.4e} for F/r in [{:.4}, {:.4}] per px ({} disks from {} images); Spearman {:.3}; {}",
+        "G² r² = {:.4e} · F + {:.4e} (r in px) for F in [{:.4}, {:.4}] ({} disks from {} images); Spearman {:.3}; {}",
         c.slope,
         c.intercept,
         c.linear_range[0],
@@ -77,7 +77,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
         dirs.len(),
         c.spearman,
         match c.saturation {
-            Some(x) => format!("G² saturates above F/r = {x:.4}"),
+            Some(f) => format!("G² saturates above F = {f:.4}"),
             None => "no saturation in the data".to_string(),
         }
     );

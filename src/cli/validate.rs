@@ -128,7 +128,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         })
         .collect::<anyhow::Result<_>>()?;
     println!(
-        "{:>5} {:>5} {:>6} {:>8} {:>9} {:>8} {:>8} {:>8} {:>7} {:>7} {:>11} {:>11}",
+        "{:>5} {:>5} {:>6} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>11} {:>11}",
         "px/d",
         "q",
         "disks",
@@ -137,6 +137,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         "centre",
         "radius",
         "Spearman",
+        "(Σf²)",
         "c.rec",
         "c.prec",
         "f_p t/i",
@@ -145,7 +146,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     let mut failed = 0;
     for m in &results {
         println!(
-            "{:>5} {:>5} {:>6} {:>8.4} {:>9.4} {:>8.3} {:>8.3} {:>8.3} {:>7.3} {:>7.3} {:>5.2}/{:<5.2} {:>5.1}/{:<5.1}",
+            "{:>5} {:>5} {:>6} {:>8.4} {:>9.4} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>7.3} {:>7.3} {:>5.2}/{:<5.2} {:>5.1}/{:<5.1}",
             m.case.px_per_d,
             m.case.size_ratio,
             m.true_disks,
@@ -154,6 +155,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
             m.centre_rms_px,
             m.radius_rms_px,
             m.spearman,
+            m.spearman_sum_f2,
             m.contact_recall,
             m.contact_precision,
             m.fp[0],

@@ -71,6 +71,10 @@ pub struct Metrics {
     pub spearman_disks: usize,
     /// The same over every disk not cut by the image edge, saturated ones included.
     pub spearman_all: f64,
+    /// Spearman correlation of the G²-derived force with Σ f_n² (the sum of squared normal
+    /// contact forces, walls included) over the disks of `spearman`: what G² measures when the
+    /// camera does not resolve the fringes near contacts (then it beats `spearman`).
+    pub spearman_sum_f2: f64,
     /// True contacts between matched disks that were found.
     pub contact_recall: f64,
     /// Contacts found between matched disks that are true.
@@ -86,12 +90,32 @@ pub struct Metrics {
 /// The camera of the validation: the renderer's defaults (noise, 0.7 px blur, 15% lighting
 /// gradient, 8 bits) at the case's resolution and fringe value.
 pub fn camera(case: &Case, frame: &Frame) -> anyhow::Result<Camera> {
-    Ok(Camera {
+    let mut c = Camera {
         px_per_d: case.px_per_d,
         fringe_value: camera::one_fringe_value(frame).context("a packing without forces")?
             / case.fringes,
         ..Camera::default()
-    })
+    };
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    if let Some(v) = env("EXP_NOISE") {
+        c.read_noise *= v;
+        if v == 0.0 {
+            c.full_well = 0.0
+        }
+    }
+    if let Some(v) = env("EXP_BLUR") {
+        c.blur_px = v;
+    }
+    if let Some(v) = env("EXP_BITS") {
+        c.bits = v as u8;
+    }
+    if let Some(v) = env("EXP_SS") {
+        c.supersample = v as usize;
+    }
+    if let Some(v) = env("EXP_CB") {
+        c.contact_blur_px = v;
+    }
+    Ok(c)
 }
 
 /// Keeps the one frame a run writes.
@@ -284,6 +308,22 @@ fn percolation_summary(frame: &Frame) -> anyhow::Result<[f64; 3]> {
     Ok([fp, s_max, levels.value(k_max)])
 }
 
+/// Σ f_n² over each particle's contacts and wall contacts.
+fn squared_normal_forces(frame: &Frame) -> Vec<f64> {
+    let mut sum = vec![0.0; frame.particles.len()];
+    let c = &frame.contacts;
+    for ((&i, &j), &f) in c.i.iter().zip(&c.j).zip(&c.normal) {
+        sum[i] += f * f;
+        sum[j] += f * f;
+    }
+    if let Some(w) = &frame.walls {
+        for (&i, &f) in w.particle.iter().zip(&w.normal) {
+            sum[i] += f * f;
+        }
+    }
+    sum
+}
+
 /// Runs one case; with `keep`, the measured packing's images and frames are written there.
 pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
     // Calibration on a first packing, with the true positions' matches.
@@ -328,17 +368,19 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
             radius1 += c.r - p.r[k];
         }
     }
-    let in_range: Vec<(f64, f64)> = matches
+    let sum_f2 = squared_normal_forces(&truth);
+    let in_range: Vec<(f64, f64, f64)> = matches
         .iter()
         .enumerate()
         .filter_map(|(d, m)| {
             let k = (*m)?;
-            let x = p.force[k] / disks[d].circle.r;
-            (!disks[d].edge && x >= cal.linear_range[0] && x <= cal.linear_range[1])
-                .then(|| (p.force[k], analysed.frame.particles.force[d]))
+            let f = p.force[k];
+            (!disks[d].edge && f >= cal.linear_range[0] && f <= cal.linear_range[1])
+                .then(|| (f, analysed.frame.particles.force[d], sum_f2[k]))
         })
         .collect();
-    let (f, g): (Vec<f64>, Vec<f64>) = in_range.iter().copied().unzip();
+    let (f, g): (Vec<f64>, Vec<f64>) = in_range.iter().map(|r| (r.0, r.1)).unzip();
+    let f2: Vec<f64> = in_range.iter().map(|r| r.2).collect();
     let (fa, ga): (Vec<f64>, Vec<f64>) = matches
         .iter()
         .enumerate()
@@ -391,6 +433,7 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         spearman: calibration::spearman(&f, &g),
         spearman_disks: f.len(),
         spearman_all: calibration::spearman(&fa, &ga),
+        spearman_sum_f2: calibration::spearman(&f2, &g),
         contact_recall: ratio(hits, true_between.len()),
         contact_precision: ratio(hits, found.len()),
         fp: [fp_t, fp_i],

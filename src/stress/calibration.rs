@@ -1,9 +1,14 @@
 //! G² against known total force per disk: where the relation is linear, where it saturates.
 //!
-//! A disk's stress field scales as F/r and its pattern with the disk, so G² (per px²) times r²
-//! is a function of F/r alone (r the radius in pixels): small and large disks of a bidisperse
-//! packing share one calibration in the variables x = F/r (force per pixel of radius) and
-//! y = G² r² (dimensionless). For one disk size this is a plain G²-against-F calibration.
+//! The variables are x = F (the disk's total force) and y = G² r² (r its radius in pixels; y/π
+//! is G² summed over the disk's pixels), so that small and large disks of a bidisperse packing
+//! share one line. Why F and not F/r: near a contact of force f the fringe order falls as
+//! N ≈ ρ₁/ρ with the distance ρ (ρ₁ ∝ f is where N = 1, in pixels), so |∇I|² ∝ ρ₁²/ρ⁴ and its
+//! sum over the disk is dominated by the innermost fringes the camera resolves, ρ ≳ √(ρ₁ b) for
+//! a blur and pixel scale b: Σ|∇I|² ∝ ρ₁/b ∝ f, whatever the disk's size. (Scaling with F/r
+//! would hold for a pattern resolved everywhere, which point contacts never give; on rendered
+//! bidisperse packings at 40 px per diameter it ranked the pooled disks at 0.90, against 0.98
+//! with F.) For one disk size this is a plain G²-against-F calibration.
 //!
 //! The samples are sorted by x and cut into [`BINS`] bins of equal count. Starting from the
 //! three weakest bins, the linear range grows by one bin while that bin's mean y lies within
@@ -34,9 +39,9 @@ pub struct DiskSample {
 }
 
 impl DiskSample {
-    /// x = F/r.
+    /// x = F.
     pub fn x(&self) -> f64 {
-        self.force / self.radius_px
+        self.force
     }
     /// y = G² r².
     pub fn y(&self) -> f64 {
@@ -44,35 +49,35 @@ impl DiskSample {
     }
 }
 
-/// The fitted calibration: G² r² = slope · F/r + intercept in its linear range.
+/// The fitted calibration: G² r² = slope · F + intercept in its linear range.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Calibration {
     /// The relation, in words.
     pub model: String,
-    /// d(G² r²)/d(F/r) in the linear range.
+    /// d(G² r²)/dF in the linear range.
     pub slope: f64,
     /// G² r² at zero force (background, noise).
     pub intercept: f64,
-    /// Smallest and largest F/r of the linear range.
+    /// Smallest and largest F of the linear range.
     pub linear_range: [f64; 2],
-    /// F/r above which G² no longer grows linearly (`None`: linear throughout).
+    /// F above which G² no longer grows linearly (`None`: linear throughout).
     pub saturation: Option<f64>,
-    /// Spearman rank correlation of F/r and G² r² in the linear range.
+    /// Spearman rank correlation of F and G² r² in the linear range.
     pub spearman: f64,
     /// Disks used.
     pub disks: usize,
 }
 
 /// The model string of [`Calibration`].
-pub const MODEL: &str = "G2 r^2 = slope * F/r + intercept, r the radius in px";
+pub const MODEL: &str = "G2 r^2 = slope * F + intercept, r the radius in px";
 
 impl Calibration {
     /// The force of a disk of radius `radius_px` with this G², extrapolated beyond the linear
     /// range, with whether it lies beyond saturation.
     pub fn force(&self, g2: f64, radius_px: f64) -> (f64, bool) {
-        let x = ((g2 * radius_px * radius_px - self.intercept) / self.slope).max(0.0);
-        let beyond = self.saturation.is_some_and(|limit| x > limit);
-        (x * radius_px, beyond)
+        let f = ((g2 * radius_px * radius_px - self.intercept) / self.slope).max(0.0);
+        let beyond = self.saturation.is_some_and(|limit| f > limit);
+        (f, beyond)
     }
 }
 
@@ -200,7 +205,7 @@ mod tests {
         assert!(c.force(100.0, 1.0).1, "beyond saturation");
     }
 
-    /// Disks of two sizes whose G² follows the scaling G² r² = 3 F/r share one line.
+    /// Disks of two sizes whose G² follows the scaling G² r² = 3 F share one line.
     #[test]
     fn two_disk_sizes_share_the_scaled_line() {
         let samples: Vec<DiskSample> = (0..120)
@@ -208,14 +213,14 @@ mod tests {
                 let (f, r) = (0.1 + k as f64 / 40.0, if k % 2 == 0 { 10.0 } else { 14.0 });
                 DiskSample {
                     force: f,
-                    g2: 3.0 * (f / r) / (r * r),
+                    g2: 3.0 * f / (r * r),
                     radius_px: r,
                 }
             })
             .collect();
         let c = calibrate(&samples).unwrap();
         assert!((c.slope - 3.0).abs() < 1e-9 && c.intercept.abs() < 1e-12);
-        let (f, _) = c.force(3.0 * (2.0 / 14.0) / 196.0, 14.0);
+        let (f, _) = c.force(3.0 * 2.0 / 196.0, 14.0);
         assert!((f - 2.0).abs() < 1e-9);
     }
 }
