@@ -8,7 +8,7 @@
 //! with mass 1 in the reduced mass (they move as prescribed, whatever the force). The packing
 //! fraction is ρ = Σ π r_i² / (L − 2s)².
 
-use crate::forces::{Contact, ContactLaw, Pair};
+use crate::forces::{Contact, ContactLaw, Geometry, Pair};
 use crate::frame::{self, Contacts, Domain, Frame, FrameMeta, Particles, Wall, WallContacts};
 use crate::integrate::Gear;
 use crate::neighbors::VerletList;
@@ -61,6 +61,16 @@ struct Disk {
     radius: f64,
 }
 
+/// A listed pair that touches in this step.
+#[derive(Clone, Copy, Debug)]
+struct Touching {
+    pair: u32,
+    i: u32,
+    j: u32,
+    reduced_mass: f64,
+    geometry: Geometry,
+}
+
 /// Per-step work arrays, rebuilt from the state; never saved.
 #[derive(Clone, Debug, Default)]
 pub struct Scratch {
@@ -68,6 +78,7 @@ pub struct Scratch {
     radius: Vec<f64>,
     mass: Vec<f64>,
     force: Vec<[f64; 3]>,
+    touching: Vec<Touching>,
     inverse_mass: Vec<f64>,
     inverse_inertia: Vec<f64>,
     /// Largest overlap seen in the last step, d_ave.
@@ -401,36 +412,48 @@ impl System {
         Self::refresh(&mut self.list, s, n);
         s.force.clear();
         s.force.resize(n, [0.0; 3]);
-        // The hot loop: slices held in registers, and a plain comparison for the maximum
-        // (`f64::max` spends instructions on NaN rules a blow-up check does not need).
-        let mut max_overlap: f64 = 0.0;
+        // Two passes: the first finds the touching pairs and their geometry (short independent
+        // chains through the square root and the division), the second their forces.
         let list = &mut self.list;
-        let (disks, force) = (&s.disks[..], &mut s.force[..]);
-        for ((p, spring), &m) in list
+        let disks = &s.disks[..];
+        s.touching.clear();
+        for (k, ((p, spring), &reduced_mass)) in list
             .pairs
             .iter()
             .zip(list.spring.iter_mut())
             .zip(&list.reduced_mass)
+            .enumerate()
         {
-            let (i, j) = (p.0 as usize, p.1 as usize);
-            let pair = Self::pair(&disks[i], &disks[j], m);
-            match law.evaluate(&pair, spring, true) {
+            let (a, b) = (&disks[p.0 as usize], &disks[p.1 as usize]);
+            match Geometry::of([a.p[0] - b.p[0], a.p[1] - b.p[1]], a.radius + b.radius) {
                 None => *spring = [0.0, 0.0],
-                Some(c) => {
-                    if c.overlap > max_overlap {
-                        max_overlap = c.overlap;
-                    }
-                    let fi = &mut force[i];
-                    fi[0] += c.force[0];
-                    fi[1] += c.force[1];
-                    fi[2] += c.torque[0];
-                    if j < n {
-                        let fj = &mut force[j];
-                        fj[0] -= c.force[0];
-                        fj[1] -= c.force[1];
-                        fj[2] += c.torque[1];
-                    }
-                }
+                Some(geometry) => s.touching.push(Touching {
+                    pair: k as u32,
+                    i: p.0,
+                    j: p.1,
+                    reduced_mass,
+                    geometry,
+                }),
+            }
+        }
+        let mut max_overlap: f64 = 0.0;
+        let force = &mut s.force[..];
+        for t in &s.touching {
+            let (i, j) = (t.i as usize, t.j as usize);
+            let pair = Self::pair(&disks[i], &disks[j], t.reduced_mass);
+            let c = law.force(&pair, &t.geometry, &mut list.spring[t.pair as usize], true);
+            if c.overlap > max_overlap {
+                max_overlap = c.overlap;
+            }
+            let fi = &mut force[i];
+            fi[0] += c.force[0];
+            fi[1] += c.force[1];
+            fi[2] += c.torque[0];
+            if j < n {
+                let fj = &mut force[j];
+                fj[0] -= c.force[0];
+                fj[1] -= c.force[1];
+                fj[2] += c.torque[1];
             }
         }
         s.max_overlap = max_overlap;
