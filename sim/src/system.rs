@@ -64,10 +64,14 @@ struct Disk {
 /// A listed pair that touches in this step.
 #[derive(Clone, Copy, Debug)]
 struct Touching {
+    /// Index in the Verlet list (of its spring).
     pair: u32,
+    /// The two disks, as listed.
     i: u32,
     j: u32,
+    /// Their reduced mass.
     reduced_mass: f64,
+    /// Where they meet.
     geometry: Geometry,
 }
 
@@ -583,5 +587,33 @@ impl System {
             contacts,
             walls: Some(walls),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::NamedSystem;
+
+    /// The step compiled for AVX2 (taken on processors that have it) and the portable one give
+    /// the same state to the last bit: no fused or reordered arithmetic. On a processor without
+    /// AVX2 both calls run the portable step.
+    #[test]
+    fn the_avx2_step_gives_the_same_bits_as_the_portable_one() {
+        let params = Params {
+            vc: 0.02,
+            ..Params::named(NamedSystem::Reference, 10)
+        };
+        let mut a = System::new(params, 7);
+        let mut b = a.clone();
+        let (mut sa, mut sb) = (Scratch::default(), Scratch::default());
+        let mut touched = false;
+        for _ in 0..3000 {
+            a.step(&mut sa);
+            b.step_portable(&mut sb);
+            touched |= sa.max_overlap > 0.0;
+        }
+        assert!(touched, "the disks never touched");
+        assert!(a == b, "the two steps part");
     }
 }
