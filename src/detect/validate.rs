@@ -90,32 +90,12 @@ pub struct Metrics {
 /// The camera of the validation: the renderer's defaults (noise, 0.7 px blur, 15% lighting
 /// gradient, 8 bits) at the case's resolution and fringe value.
 pub fn camera(case: &Case, frame: &Frame) -> anyhow::Result<Camera> {
-    let mut c = Camera {
+    Ok(Camera {
         px_per_d: case.px_per_d,
         fringe_value: camera::one_fringe_value(frame).context("a packing without forces")?
             / case.fringes,
         ..Camera::default()
-    };
-    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
-    if let Some(v) = env("EXP_NOISE") {
-        c.read_noise *= v;
-        if v == 0.0 {
-            c.full_well = 0.0
-        }
-    }
-    if let Some(v) = env("EXP_BLUR") {
-        c.blur_px = v;
-    }
-    if let Some(v) = env("EXP_BITS") {
-        c.bits = v as u8;
-    }
-    if let Some(v) = env("EXP_SS") {
-        c.supersample = v as usize;
-    }
-    if let Some(v) = env("EXP_CB") {
-        c.contact_blur_px = v;
-    }
-    Ok(c)
+    })
 }
 
 /// Keeps the one frame a run writes.
