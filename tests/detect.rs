@@ -12,6 +12,7 @@ fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
         seed: 1,
         fringes: 0.5,
         margin_px: None,
+        rho: validate::RHO,
     };
     validate::run_case(&c, None).unwrap()
 }
@@ -57,11 +58,11 @@ fn at_20_px_per_diameter_disks_and_contacts_are_found_and_g2_ranks_the_forces() 
     for q in [1.0, 1.4] {
         let m = case(20.0, q);
         assert_geometry(&m, 0.25);
-        // Resolution-limited: a disk of 8–10 px radius does not resolve the fringes near its
-        // contacts, G² follows Σ f_n² more than the total force, and it ranks the forces at
-        // only 0.84–0.95 over packings (README).
-        assert!(m.spearman >= 0.8, "q = {q}: {m:?}");
-        assert!(m.spearman_sum_f2 > m.spearman, "G² follows Σ f²: {m:?}");
+        // Resolution-limited: a disk of 8–12 px radius does not resolve the fringes near its
+        // contacts, and the contact shares rank the forces at only 0.91–0.95 over packings
+        // (README), better than the disk's mean G².
+        assert!(m.spearman >= 0.85, "q = {q}: {m:?}");
+        assert!(m.spearman > m.spearman_g2, "the shares rank better: {m:?}");
     }
 }
 
@@ -313,19 +314,63 @@ fn the_packing_region_edge_flags_calibration_and_contact_rules_do_what_they_say(
         calibrated.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", util::text(&out).1);
-    let (slope, intercept) = (
-        cal["slope"].as_f64().unwrap(),
-        cal["intercept"].as_f64().unwrap(),
-    );
-    for r in rows(&calibrated.join("polar/particles.csv")) {
+    let number = |k: &str| cal[k].as_f64().unwrap();
+    let (slope, intercept) = (number("slope"), number("intercept"));
+    let (alpha, beta, gamma) = (number("alpha"), number("beta"), number("gamma"));
+    let particles = rows(&calibrated.join("polar/particles.csv"));
+    // Each disk's contact shares from contacts.csv; disks against a wall or without contacts
+    // have shares that file does not list.
+    let mut shares: Vec<Vec<f64>> = vec![Vec::new(); particles.len()];
+    for c in rows(&calibrated.join("polar/contacts.csv")) {
+        for (disk, share) in [("i", "share_i"), ("j", "share_j")] {
+            shares[c[disk].parse::<usize>().unwrap()].push(c[share].parse().unwrap());
+        }
+    }
+    let mut walled = vec![false; particles.len()];
+    for w in rows(&calibrated.join("polar/walls.csv")) {
+        walled[w["i"].parse::<usize>().unwrap()] = true;
+    }
+    let mut checked = 0;
+    for (k, r) in particles.iter().enumerate() {
         let get = |k: &str| r[k].parse::<f64>().unwrap();
-        let f = ((get("g2") * get("r") * get("r") - intercept) / slope).max(0.0);
+        let f = ((get("measure") - intercept) / slope).max(0.0);
         assert!(
             (get("force") - f).abs() <= 1e-6 * (1.0 + get("force")),
             "{r:?}"
         );
         assert!(r["saturated"] == "0" || r["saturated"] == "1");
+        if !walled[k] && !shares[k].is_empty() {
+            let sum: f64 = shares[k].iter().map(|s| s.powf(alpha)).sum();
+            let y = (sum * get("r").powf(beta)).powf(gamma);
+            assert!((get("measure") - y).abs() <= 1e-6 * y, "{r:?}");
+            checked += 1;
+        }
     }
+    assert!(checked > particles.len() / 2, "{checked} disks checked");
+
+    // A calibration of another model (as an older photonet wrote) is refused, naming the file.
+    let mut old = cal.clone();
+    old["model"] = "G2 r^2 = slope * F + intercept, r the radius in px".into();
+    let old_file = tmp.path().join("old_calibration.json");
+    std::fs::write(&old_file, old.to_string()).unwrap();
+    let refused = tmp.path().join("refused");
+    let out = util::run(&[
+        "detect",
+        polar.to_str().unwrap(),
+        "--diameter-px",
+        "40",
+        "--calibration",
+        old_file.to_str().unwrap(),
+        "--out",
+        refused.to_str().unwrap(),
+    ]);
+    let stderr = util::text(&out).1;
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains("old_calibration.json") && stderr.contains("another model"),
+        "{stderr}"
+    );
+    assert!(!refused.exists(), "nothing written");
 }
 
 #[test]

@@ -30,7 +30,7 @@ const L: usize = 36;
 
 /// Runs the benchmark.
 pub fn run(args: &DetectBench) -> anyhow::Result<()> {
-    let frame = validate::packing(1.0, L, 11)?;
+    let frame = validate::packing(1.0, L, validate::RHO, 11)?;
     let disks = frame.particles.len();
     let side = frame.meta.domain.width().max(frame.meta.domain.height());
     let margin = photonet_sim::render::camera::Camera::default().margin;
@@ -42,6 +42,7 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             seed: 1,
             fringes: 0.5,
             margin_px: None,
+            rho: validate::RHO,
         };
         let trial = validate::render_and_analyse(&frame, &case, 1, None)?;
         let settings = validate::settings(&case, None);

@@ -4,6 +4,7 @@
 use crate::frame::Frame;
 use crate::stress::calibration::{self, Calibration, DiskSample};
 use crate::stress::g2::GreyImage;
+use crate::stress::shares;
 use anyhow::{bail, Context};
 use clap::Args;
 use rayon::prelude::*;
@@ -24,19 +25,19 @@ pub struct CalibrateArgs {
     pub margin_px: f64,
 }
 
-/// True force, G² and radius of every disk of one rendered folder that lies wholly inside the
-/// image.
+/// True force, G² shares (at the true contacts) and radius of every disk of one rendered folder
+/// that lies wholly inside the image.
 pub fn samples(dir: &Path, margin_px: f64) -> anyhow::Result<Vec<DiskSample>> {
     let image = GreyImage::read(&dir.join("polar.png"))?;
     let truth = Frame::read(&dir.join("truth"))?;
     let p = &truth.particles;
+    let points = shares::contact_points(&truth);
     Ok((0..p.len())
-        .filter_map(|k| {
-            Some(DiskSample {
-                force: p.force[k],
-                g2: image.disk_g2(p.x[k], p.y[k], p.r[k], margin_px)?,
-                radius_px: p.r[k],
-            })
+        .filter(|&k| image.holds_disk(p.x[k], p.y[k], p.r[k]))
+        .map(|k| DiskSample {
+            force: p.force[k],
+            shares: shares::shares(&image, p.x[k], p.y[k], p.r[k] - margin_px, &points[k]).sums,
+            radius_px: p.r[k],
         })
         .collect())
 }
@@ -68,7 +69,9 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     };
     write(&c, &args.out)?;
     println!(
-        "G² r² = {:.4e} · F + {:.4e} (r in px) for F in [{:.4}, {:.4}] ({} disks from {} images); Spearman {:.3}; {}",
+        "r^{} Σ_c S_c^{} = {:.4e} · F + {:.4e} (S_c the G² of the pixels nearest contact c, r in px) for F in [{:.4}, {:.4}] ({} disks from {} images); Spearman {:.3}; {}",
+        c.beta,
+        c.alpha,
         c.slope,
         c.intercept,
         c.linear_range[0],

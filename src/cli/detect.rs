@@ -7,7 +7,7 @@ use crate::detect::disks::{RadiusRange, Region, Roi};
 use crate::detect::hough::Foreground;
 use crate::detect::input::{self, Channel};
 use crate::detect::{self, overlay, Settings};
-use crate::stress::calibration::Calibration;
+use crate::stress::calibration::{self, Calibration};
 use anyhow::{bail, Context};
 use clap::Args;
 use rayon::prelude::*;
@@ -77,8 +77,9 @@ pub struct DetectArgs {
     /// Also require at least this G² near the contact point, (full scale)² per px².
     #[arg(long)]
     pub contact_g2_min: Option<f64>,
-    /// Calibration file from `photonet calibrate`: force = r (G² r² − intercept)/slope, r the
-    /// radius in pixels (without it, force = G²).
+    /// Calibration file from `photonet calibrate`: force = (r^β Σ_c S_c^α − intercept)/slope,
+    /// S_c the disk's G² shared among its contacts, r its radius in pixels (without it,
+    /// force = G²).
     #[arg(long)]
     pub calibration: Option<PathBuf>,
 }
@@ -178,7 +179,17 @@ impl DetectArgs {
                     .with_context(|| format!("{}: cannot read", path.display()))?;
                 let cal: Calibration = serde_json::from_str(&text)
                     .with_context(|| format!("{}: not a calibration file", path.display()))?;
-                if !(cal.slope > 0.0 && cal.slope.is_finite() && cal.intercept.is_finite()) {
+                if cal.model != calibration::MODEL {
+                    bail!(
+                        "{}: a calibration of another model (\"{}\"); run photonet calibrate again",
+                        path.display(),
+                        cal.model
+                    );
+                }
+                let finite = [cal.alpha, cal.beta, cal.intercept]
+                    .iter()
+                    .all(|v| v.is_finite());
+                if !(cal.slope > 0.0 && cal.slope.is_finite() && finite) {
                     bail!("{}: the calibration's slope must be > 0", path.display());
                 }
                 Some(cal)

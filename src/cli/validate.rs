@@ -25,6 +25,9 @@ pub struct ValidateArgs {
     /// (the material's fringe value; more fringes saturate G² sooner at low resolution).
     #[arg(long, default_value_t = 0.5)]
     pub fringes: f64,
+    /// Packing fraction of the rendered packings (the frictional disks jam at 0.789).
+    #[arg(long, default_value_t = validate::RHO)]
+    pub rho: f64,
     /// G² margin, pixels (default: `photonet detect`'s, 2.5% of the diameter, at least 1 px).
     #[arg(long)]
     pub margin_px: Option<f64>,
@@ -113,6 +116,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
                 seed: args.seed,
                 fringes: args.fringes,
                 margin_px: args.margin_px,
+                rho: args.rho,
             })
         })
         .collect();
@@ -137,7 +141,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         "centre",
         "radius",
         "Spearman",
-        "(Σf²)",
+        "(G²)",
         "c.rec",
         "c.prec",
         "f_p t/i",
@@ -155,7 +159,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
             m.centre_rms_px,
             m.radius_rms_px,
             m.spearman,
-            m.spearman_sum_f2,
+            m.spearman_g2,
             m.contact_recall,
             m.contact_precision,
             m.fp[0],

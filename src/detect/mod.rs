@@ -17,11 +17,13 @@ pub mod refine;
 pub mod validate;
 
 use crate::frame::{Column, Contacts, Domain, Frame, FrameMeta, Source, Units, WallContacts};
-use crate::stress::calibration::Calibration;
+use crate::stress::calibration::{self, Calibration};
 use crate::stress::g2::GreyImage;
+use crate::stress::shares::{self, Shares};
 use anyhow::bail;
 use contacts::{Contact, ContactRule};
 use disks::{Detection, RadiusRange, Region};
+use rayon::prelude::*;
 use serde_json::{json, Value};
 
 /// The default G² margin: 2.5% of the smallest class's middle diameter, at least 1 px.
@@ -65,6 +67,9 @@ pub struct Analysed {
     pub detection: Detection,
     /// G² of each disk, (full scale)² per px².
     pub g2: Vec<f64>,
+    /// Each disk's G² shared among its contacts, in the order of
+    /// [`crate::stress::shares::contact_points`] of `frame`.
+    pub shares: Vec<Shares>,
     /// Contacts between disks.
     pub contacts: Vec<Contact>,
     /// The frame (pixel units, y down).
@@ -106,24 +111,67 @@ pub fn analyse(
             detection.rejected.len()
         );
     }
-    let g2: Vec<f64> = detection
+    let contacts = contacts::contacts(&detection.disks, detect_on, stress, settings.contacts);
+    let mut frame = to_frame(&detection, &contacts, settings, describe);
+    let points = shares::contact_points(&frame);
+    let shares: Vec<Shares> = detection
         .disks
-        .iter()
-        .map(|d| {
+        .par_iter()
+        .zip(&points)
+        .map(|(d, points)| {
             let c = d.circle;
-            stress
-                .mean_g2_within(c.x, c.y, c.r - settings.margin_px)
-                .unwrap_or(0.0)
+            shares::shares(stress, c.x, c.y, c.r - settings.margin_px, points)
         })
         .collect();
-    let contacts = contacts::contacts(&detection.disks, detect_on, stress, settings.contacts);
-    let frame = to_frame(&detection, &g2, &contacts, settings, describe);
+    let g2 = set_forces(&mut frame, &shares, settings.calibration.as_ref());
     Ok(Analysed {
         detection,
         g2,
+        shares,
         contacts,
         frame,
     })
+}
+
+/// Writes each disk's G² (`g2`) and force into `frame`, with the contacts' G² shares
+/// (`share_i`, `share_j`) and, when calibrated, each disk's force measure and whether it lies
+/// beyond saturation (`measure`, `saturated`); force = G² without a calibration. Returns G².
+fn set_forces(frame: &mut Frame, shares: &[Shares], calibration: Option<&Calibration>) -> Vec<f64> {
+    let column = |name: &str, values: Vec<f64>| Column {
+        name: name.to_string(),
+        values,
+    };
+    let g2: Vec<f64> = shares.iter().map(Shares::mean).collect();
+    let p = &mut frame.particles;
+    p.extra.insert(0, column("g2", g2.clone()));
+    match calibration {
+        Some(cal) => {
+            let (forces, beyond): (Vec<f64>, Vec<f64>) = shares
+                .iter()
+                .zip(&p.r)
+                .map(|(s, &r)| {
+                    let (f, beyond) = cal.force(&s.sums, r);
+                    (f, f64::from(beyond))
+                })
+                .unzip();
+            let measures = shares
+                .iter()
+                .zip(&p.r)
+                .map(|(s, &r)| calibration::measure(&s.sums, r, cal.alpha, cal.beta, cal.gamma))
+                .collect();
+            p.force = forces;
+            p.extra.push(column("measure", measures));
+            p.extra.push(column("saturated", beyond));
+        }
+        None => p.force.clone_from(&g2),
+    }
+    let pairs = shares::pair_shares(frame, shares);
+    let c = &mut frame.contacts;
+    c.extra
+        .push(column("share_i", pairs.iter().map(|s| s[0]).collect()));
+    c.extra
+        .push(column("share_j", pairs.iter().map(|s| s[1]).collect()));
+    g2
 }
 
 /// The packing's domain: the region of interest, or the bounding box of the disks.
@@ -152,9 +200,9 @@ fn domain(detection: &Detection, region: Region) -> Domain {
     d
 }
 
+/// The frame of a detection, with zero forces.
 fn to_frame(
     detection: &Detection,
-    g2: &[f64],
     found: &[Contact],
     settings: &Settings,
     describe: serde_json::Map<String, Value>,
@@ -190,17 +238,8 @@ fn to_frame(
         }),
     );
     let mut particles = crate::frame::Particles::default();
-    let mut saturated = Vec::new();
-    for (k, (d, &g)) in detection.disks.iter().zip(g2).enumerate() {
-        let force = match &settings.calibration {
-            Some(cal) => {
-                let (force, beyond) = cal.force(g, d.circle.r);
-                saturated.push(f64::from(beyond));
-                force
-            }
-            None => g,
-        };
-        particles.push(k as u64, d.circle.x, d.circle.y, d.circle.r, force);
+    for (k, d) in detection.disks.iter().enumerate() {
+        particles.push(k as u64, d.circle.x, d.circle.y, d.circle.r, 0.0);
     }
     let column = |name: &str, values: Vec<f64>| Column {
         name: name.to_string(),
@@ -208,14 +247,10 @@ fn to_frame(
     };
     let disks = &detection.disks;
     particles.extra = vec![
-        column("g2", g2.to_vec()),
         column("class", disks.iter().map(|d| d.class as f64).collect()),
         column("edge", disks.iter().map(|d| f64::from(d.edge)).collect()),
         column("support", disks.iter().map(|d| d.support).collect()),
     ];
-    if settings.calibration.is_some() {
-        particles.extra.push(column("saturated", saturated));
-    }
     let mut contacts = Contacts::default();
     for c in found {
         contacts.push(c.i, c.j, 0.0, 0.0);

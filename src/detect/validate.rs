@@ -39,6 +39,8 @@ pub struct Case {
     pub fringes: f64,
     /// G² margin, pixels (`None`: `photonet detect`'s default).
     pub margin_px: Option<f64>,
+    /// Packing fraction of the rendered packings.
+    pub rho: f64,
 }
 
 /// How well the pipeline did on one case.
@@ -71,10 +73,9 @@ pub struct Metrics {
     pub spearman_disks: usize,
     /// The same over every disk not cut by the image edge, saturated ones included.
     pub spearman_all: f64,
-    /// Spearman correlation of the G²-derived force with Σ f_n² (the sum of squared normal
-    /// contact forces, walls included) over the disks of `spearman`: what G² measures when the
-    /// camera does not resolve the fringes near contacts (then it beats `spearman`).
-    pub spearman_sum_f2: f64,
+    /// Spearman correlation of the disk's mean G² (times r², as the calibration before contact
+    /// shares) and the true force over the disks of `spearman`: what the shares add.
+    pub spearman_g2: f64,
     /// True contacts between matched disks that were found.
     pub contact_recall: f64,
     /// Contacts found between matched disks that are true.
@@ -108,19 +109,19 @@ impl Observer for Keep {
     }
 }
 
-/// The packing fraction of the validation's packings.
+/// The default packing fraction of the validation's packings.
 pub const RHO: f64 = 0.86;
 
-/// A frictional packing compressed to [`RHO`] at 40 v0 (the demo's speed).
-pub fn packing(size_ratio: f64, l: usize, seed: u64) -> anyhow::Result<Frame> {
+/// A frictional packing compressed to `rho` at 40 v0 (the demo's speed).
+pub fn packing(size_ratio: f64, l: usize, rho: f64, seed: u64) -> anyhow::Result<Frame> {
     let params = Params {
         size_ratio,
         vc: 1e-3,
-        rho_end: RHO,
+        rho_end: rho,
         ..Params::named(NamedSystem::MonoFrictional, l)
     };
     let mut keep = Keep(None);
-    Run::new(params, &[RHO], seed, 0)?.advance(&mut keep)?;
+    Run::new(params, &[rho], seed, 0)?.advance(&mut keep)?;
     keep.0.context("the compression wrote no frame")
 }
 
@@ -288,26 +289,10 @@ fn percolation_summary(frame: &Frame) -> anyhow::Result<[f64; 3]> {
     Ok([fp, s_max, levels.value(k_max)])
 }
 
-/// Σ f_n² over each particle's contacts and wall contacts.
-fn squared_normal_forces(frame: &Frame) -> Vec<f64> {
-    let mut sum = vec![0.0; frame.particles.len()];
-    let c = &frame.contacts;
-    for ((&i, &j), &f) in c.i.iter().zip(&c.j).zip(&c.normal) {
-        sum[i] += f * f;
-        sum[j] += f * f;
-    }
-    if let Some(w) = &frame.walls {
-        for (&i, &f) in w.particle.iter().zip(&w.normal) {
-            sum[i] += f * f;
-        }
-    }
-    sum
-}
-
 /// Runs one case; with `keep`, the measured packing's images and frames are written there.
 pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
     // Calibration on a first packing, with the true positions' matches.
-    let train = packing(case.size_ratio, case.l, case.seed.wrapping_mul(2))?;
+    let train = packing(case.size_ratio, case.l, case.rho, case.seed.wrapping_mul(2))?;
     let Trial {
         truth, analysed, ..
     } = render_and_analyse(&train, case, case.seed, None)?;
@@ -319,7 +304,7 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
             let disk = &analysed.detection.disks[d];
             (!disk.edge).then(|| DiskSample {
                 force: truth.particles.force[k],
-                g2: analysed.g2[d],
+                shares: analysed.shares[d].sums.clone(),
                 radius_px: disk.circle.r,
             })
         })
@@ -327,7 +312,12 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
     let cal = calibration::calibrate(&samples)
         .context("too few matched disks to calibrate G² on the first packing")?;
 
-    let test = packing(case.size_ratio, case.l, case.seed.wrapping_mul(2) + 1)?;
+    let test = packing(
+        case.size_ratio,
+        case.l,
+        case.rho,
+        case.seed.wrapping_mul(2) + 1,
+    )?;
     let trial = render_and_analyse(&test, case, case.seed + 1, Some(cal.clone()))?;
     if let Some(dir) = keep {
         trial.write(dir)?;
@@ -348,19 +338,20 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
             radius1 += c.r - p.r[k];
         }
     }
-    let sum_f2 = squared_normal_forces(&truth);
     let in_range: Vec<(f64, f64, f64)> = matches
         .iter()
         .enumerate()
         .filter_map(|(d, m)| {
             let k = (*m)?;
             let f = p.force[k];
-            (!disks[d].edge && f >= cal.linear_range[0] && f <= cal.linear_range[1])
-                .then(|| (f, analysed.frame.particles.force[d], sum_f2[k]))
+            (!disks[d].edge && f >= cal.linear_range[0] && f <= cal.linear_range[1]).then(|| {
+                let r = disks[d].circle.r;
+                (f, analysed.frame.particles.force[d], analysed.g2[d] * r * r)
+            })
         })
         .collect();
     let (f, g): (Vec<f64>, Vec<f64>) = in_range.iter().map(|r| (r.0, r.1)).unzip();
-    let f2: Vec<f64> = in_range.iter().map(|r| r.2).collect();
+    let g2: Vec<f64> = in_range.iter().map(|r| r.2).collect();
     let (fa, ga): (Vec<f64>, Vec<f64>) = matches
         .iter()
         .enumerate()
@@ -413,7 +404,7 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         spearman: calibration::spearman(&f, &g),
         spearman_disks: f.len(),
         spearman_all: calibration::spearman(&fa, &ga),
-        spearman_sum_f2: calibration::spearman(&f2, &g),
+        spearman_g2: calibration::spearman(&f, &g2),
         contact_recall: ratio(hits, true_between.len()),
         contact_precision: ratio(hits, found.len()),
         fp: [fp_t, fp_i],

@@ -1,21 +1,31 @@
-//! G² against known total force per disk: where the relation is linear, where it saturates.
+//! The force measure of a disk against its known total force: the measure's exponents, where
+//! the relation is linear, where it saturates.
 //!
-//! The variables are x = F (the disk's total force) and y = G² r² (r its radius in pixels; y/π
-//! is G² summed over the disk's pixels), so that small and large disks of a bidisperse packing
-//! share one line. Why F and not F/r: near a contact of force f the fringe order falls as
-//! N ≈ ρ₁/ρ with the distance ρ (ρ₁ ∝ f is where N = 1, in pixels), so |∇I|² ∝ ρ₁²/ρ⁴ and its
-//! sum over the disk is dominated by the innermost fringes the camera resolves, ρ ≳ √(ρ₁ b) for
-//! a blur and pixel scale b: Σ|∇I|² ∝ ρ₁/b ∝ f, whatever the disk's size. (Scaling with F/r
-//! would hold for a pattern resolved everywhere, which point contacts never give; on rendered
-//! bidisperse packings at 40 px per diameter it ranked the pooled disks at 0.90, against 0.98
-//! with F.) For one disk size this is a plain G²-against-F calibration.
+//! The measure is y = (r^β Σ_c S_c^α)^γ ([`measure`]), S_c the G² shares of the disk's contacts
+//! ([`crate::stress::shares`]) and r its radius in pixels, against x = F, the disk's total force.
+//! With α = γ = 1 and β = 0 it is the disk's G² sum, π r² times its mean G² (up to the margin).
+//! Why F
+//! and not F/r: near a contact of force f the fringe order falls as N ≈ ρ₁/ρ with the distance
+//! ρ (ρ₁ ∝ f is where N = 1, in pixels), so |∇I|² ∝ ρ₁²/ρ⁴ and its sum over the disk is dominated
+//! by the innermost fringes the camera resolves, ρ ≳ √(ρ₁ b) for a blur and pixel scale b:
+//! Σ|∇I|² ∝ ρ₁/b ∝ f, whatever the disk's size. (Scaling with F/r would hold for a pattern
+//! resolved everywhere, which point contacts never give; on rendered bidisperse packings at 40 px
+//! per diameter it ranked the pooled disks at 0.90, against 0.98 with F.) α < 1 weighs a disk's
+//! contacts more evenly: a share is a noisy measure of its own contact's force (its pixels also
+//! see the fringes of the other contacts), and at a given G² sum a disk with more loaded
+//! contacts carries more force. β absorbs what is left of the disk size's effect at coarse
+//! resolution.
 //!
-//! The samples are sorted by x and cut into [`BINS`] bins of equal count. Starting from the
-//! three weakest bins, the linear range grows by one bin while that bin's mean y lies within
+//! α on [`ALPHAS`] and β on [`BETAS`] (β = 0 alone when every disk has nearly the same radius)
+//! are the pair whose r^β Σ_c S_c^α ranks the samples' forces best (Spearman; the first on the
+//! lists among equals). γ on [`GAMMAS`], which changes no rank, is the power that makes the
+//! weaker half of the bin means most nearly a line (Pearson's r of bin-mean x and y): the
+//! samples are sorted by x and cut into [`BINS`] bins of equal count. Starting from the three
+//! weakest bins, the linear range then grows by one bin while that bin's mean y lies within
 //! [`LINEAR_TOLERANCE`] (or [`SE_TOLERANCE`] standard errors of that mean, if larger: scatter
-//! alone never ends the range) of the line fitted to the bin means before it; the lowest x of the
-//! first bin left out is where G² saturates (more fringes than the pixels resolve, or the
-//! intensity clipping). The line y = slope · x + intercept is then fitted to the samples in the
+//! alone never ends the range) of the line fitted to the bin means before it; the lowest x of
+//! the first bin left out is where G² saturates (more fringes than the pixels resolve, or the
+//! intensity clipping). The line y = slope · x + intercept is fitted to the samples in the
 //! linear range, and the Spearman rank correlation of x and y measured there.
 
 use crate::analysis::fit::LinearFit;
@@ -27,55 +37,75 @@ pub const LINEAR_TOLERANCE: f64 = 0.05;
 /// … unless the bin mean's own standard error is larger: then this many standard errors.
 pub const SE_TOLERANCE: f64 = 3.0;
 
+/// The exponents α tried, from 1 (the disk's G² sum) down.
+pub const ALPHAS: [f64; 13] = [
+    1.0, 0.95, 0.9, 0.85, 0.8, 0.75, 0.7, 0.65, 0.6, 0.55, 0.5, 0.45, 0.4,
+];
+/// The exponents β tried, from 0 outwards.
+pub const BETAS: [f64; 7] = [0.0, -0.25, 0.25, -0.5, 0.5, -0.75, -1.0];
+/// The powers γ tried, from 1 up.
+pub const GAMMAS: [f64; 11] = [1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0];
+/// β is fitted only when the largest radius exceeds the smallest by more than this factor.
+pub const SIZES_DIFFER: f64 = 1.1;
+
+/// A disk's force measure y = (r^β Σ_c S_c^α)^γ, in (full scale)^{2αγ} px^{βγ}: `shares` the G²
+/// sums S_c of its contacts ((full scale)², [`crate::stress::shares`]), `radius_px` its radius r.
+///
+/// ```
+/// # use photonet::stress::calibration::measure;
+/// assert_eq!(measure(&[4.0, 9.0], 2.0, 0.5, 1.0, 2.0), 100.0);
+/// ```
+pub fn measure(shares: &[f64], radius_px: f64, alpha: f64, beta: f64, gamma: f64) -> f64 {
+    let sum: f64 = shares.iter().map(|s| s.max(0.0).powf(alpha)).sum();
+    (radius_px.powf(beta) * sum).powf(gamma)
+}
+
 /// One disk of a calibration set.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DiskSample {
     /// True total force.
     pub force: f64,
-    /// Measured G², (full scale)² per px².
-    pub g2: f64,
+    /// G² shares of its contacts, (full scale)².
+    pub shares: Vec<f64>,
     /// Radius, pixels.
     pub radius_px: f64,
 }
 
-impl DiskSample {
-    /// x = F.
-    pub fn x(&self) -> f64 {
-        self.force
-    }
-    /// y = G² r².
-    pub fn y(&self) -> f64 {
-        self.g2 * self.radius_px * self.radius_px
-    }
-}
-
-/// The fitted calibration: G² r² = slope · F + intercept in its linear range.
+/// The fitted calibration: (r^β Σ_c S_c^α)^γ = slope · F + intercept in its linear range.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Calibration {
-    /// The relation, in words.
+    /// The relation, in words (must be [`MODEL`]).
     pub model: String,
-    /// d(G² r²)/dF in the linear range.
+    /// α, the exponent of each contact's share.
+    pub alpha: f64,
+    /// β, the exponent of the radius.
+    pub beta: f64,
+    /// γ, the power of the whole.
+    pub gamma: f64,
+    /// dy/dF in the linear range.
     pub slope: f64,
-    /// G² r² at zero force (background, noise).
+    /// y at zero force (background, noise).
     pub intercept: f64,
     /// Smallest and largest F of the linear range.
     pub linear_range: [f64; 2],
     /// F above which G² no longer grows linearly (`None`: linear throughout).
     pub saturation: Option<f64>,
-    /// Spearman rank correlation of F and G² r² in the linear range.
+    /// Spearman rank correlation of F and y in the linear range.
     pub spearman: f64,
     /// Disks used.
     pub disks: usize,
 }
 
 /// The model string of [`Calibration`].
-pub const MODEL: &str = "G2 r^2 = slope * F + intercept, r the radius in px";
+pub const MODEL: &str = "(r^beta * sum over contacts c of S_c^alpha)^gamma = slope * F + \
+intercept, S_c the G2 summed over the disk's pixels nearest contact c, r the radius in px";
 
 impl Calibration {
-    /// The force of a disk of radius `radius_px` with this G², extrapolated beyond the linear
-    /// range, with whether it lies beyond saturation.
-    pub fn force(&self, g2: f64, radius_px: f64) -> (f64, bool) {
-        let f = ((g2 * radius_px * radius_px - self.intercept) / self.slope).max(0.0);
+    /// The force of a disk of radius `radius_px` with these contact shares, extrapolated beyond
+    /// the linear range, with whether it lies beyond saturation.
+    pub fn force(&self, shares: &[f64], radius_px: f64) -> (f64, bool) {
+        let y = measure(shares, radius_px, self.alpha, self.beta, self.gamma);
+        let f = ((y - self.intercept) / self.slope).max(0.0);
         let beyond = self.saturation.is_some_and(|limit| f > limit);
         (f, beyond)
     }
@@ -110,10 +140,14 @@ fn ranks(values: &[f64]) -> Vec<f64> {
 /// assert!((spearman(&[1.0, 2.0, 3.0], &[3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
 /// ```
 pub fn spearman(a: &[f64], b: &[f64]) -> f64 {
-    let (ra, rb) = (ranks(a), ranks(b));
+    pearson(&ranks(a), &ranks(b))
+}
+
+/// Pearson's correlation coefficient.
+fn pearson(ra: &[f64], rb: &[f64]) -> f64 {
     let n = ra.len() as f64;
     let (ma, mb) = (ra.iter().sum::<f64>() / n, rb.iter().sum::<f64>() / n);
-    let cov: f64 = ra.iter().zip(&rb).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let cov: f64 = ra.iter().zip(rb).map(|(x, y)| (x - ma) * (y - mb)).sum();
     let va: f64 = ra.iter().map(|x| (x - ma).powi(2)).sum();
     let vb: f64 = rb.iter().map(|y| (y - mb).powi(2)).sum();
     cov / (va * vb).sqrt()
@@ -124,25 +158,92 @@ pub fn calibrate(disks: &[DiskSample]) -> Option<Calibration> {
     if disks.len() < 3 * BINS {
         return None;
     }
-    let mut sorted: Vec<(f64, f64)> = disks.iter().map(|d| (d.x(), d.y())).collect();
+    let (r_min, r_max) = disks.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), d| {
+        (lo.min(d.radius_px), hi.max(d.radius_px))
+    });
+    let betas: &[f64] = if r_max > SIZES_DIFFER * r_min {
+        &BETAS
+    } else {
+        &[0.0]
+    };
+    // The exponents that rank the forces best …
+    let force: Vec<f64> = disks.iter().map(|d| d.force).collect();
+    let mut best = (f64::NEG_INFINITY, 1.0, 0.0);
+    for &alpha in &ALPHAS {
+        for &beta in betas {
+            let y: Vec<f64> = disks
+                .iter()
+                .map(|d| measure(&d.shares, d.radius_px, alpha, beta, 1.0))
+                .collect();
+            let rank = spearman(&force, &y);
+            if rank > best.0 + 1e-12 {
+                best = (rank, alpha, beta);
+            }
+        }
+    }
+    let (_, alpha, beta) = best;
+    // … and the power that makes the weaker half of the bin means most nearly a line.
+    let mut straightest = (f64::NEG_INFINITY, 1.0);
+    for &gamma in &GAMMAS {
+        let sorted = sorted_samples(disks, alpha, beta, gamma);
+        let (bf, bg) = bin_means(&bins(&sorted)[..BINS / 2]);
+        let r = pearson(&bf, &bg);
+        if r > straightest.0 + 1e-12 {
+            straightest = (r, gamma);
+        }
+    }
+    let gamma = straightest.1;
+    fit(
+        &sorted_samples(disks, alpha, beta, gamma),
+        alpha,
+        beta,
+        gamma,
+    )
+}
+
+/// (F, y) of every sample, sorted by F.
+fn sorted_samples(disks: &[DiskSample], alpha: f64, beta: f64, gamma: f64) -> Vec<(f64, f64)> {
+    let mut sorted: Vec<(f64, f64)> = disks
+        .iter()
+        .map(|d| (d.force, measure(&d.shares, d.radius_px, alpha, beta, gamma)))
+        .collect();
     sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    sorted
+}
+
+/// [`BINS`] bins of equal count (the last takes the remainder).
+fn bins(sorted: &[(f64, f64)]) -> Vec<&[(f64, f64)]> {
     let per = sorted.len() / BINS;
-    let bins: Vec<&[(f64, f64)]> = (0..BINS)
+    (0..BINS)
         .map(|b| {
-            &sorted[b * per..if b + 1 == BINS {
+            let end = if b + 1 == BINS {
                 sorted.len()
             } else {
                 (b + 1) * per
-            }]
+            };
+            &sorted[b * per..end]
         })
-        .collect();
-    let mean = |s: &[(f64, f64)], k: usize| {
-        s.iter()
-            .map(|p| if k == 0 { p.0 } else { p.1 })
-            .sum::<f64>()
-            / s.len() as f64
-    };
-    let (bf, bg): (Vec<f64>, Vec<f64>) = bins.iter().map(|b| (mean(b, 0), mean(b, 1))).unzip();
+        .collect()
+}
+
+/// The mean x and mean y of each bin.
+fn bin_means(bins: &[&[(f64, f64)]]) -> (Vec<f64>, Vec<f64>) {
+    bins.iter()
+        .map(|b| {
+            let n = b.len() as f64;
+            (
+                b.iter().map(|p| p.0).sum::<f64>() / n,
+                b.iter().map(|p| p.1).sum::<f64>() / n,
+            )
+        })
+        .unzip()
+}
+
+/// The calibration of the measure with exponents `alpha`, `beta` and `gamma` from its samples
+/// sorted by F: its linear range and the line fitted there.
+fn fit(sorted: &[(f64, f64)], alpha: f64, beta: f64, gamma: f64) -> Option<Calibration> {
+    let bins = bins(sorted);
+    let (bf, bg) = bin_means(&bins);
     // Standard error of each bin's mean y.
     let se: Vec<f64> = bins
         .iter()
@@ -166,16 +267,19 @@ pub fn calibrate(disks: &[DiskSample]) -> Option<Calibration> {
         .iter()
         .flat_map(|b| b.iter().copied())
         .collect();
-    let (force, g2): (Vec<f64>, Vec<f64>) = in_range.iter().copied().unzip();
-    let fit = LinearFit::new(&force, &g2)?;
+    let (force, y): (Vec<f64>, Vec<f64>) = in_range.iter().copied().unzip();
+    let fit = LinearFit::new(&force, &y)?;
     Some(Calibration {
         model: MODEL.to_string(),
+        alpha,
+        beta,
+        gamma,
         slope: fit.slope,
         intercept: fit.intercept,
         linear_range: [force[0], force[force.len() - 1]],
         saturation: (linear < BINS).then(|| bins[linear][0].0),
-        spearman: spearman(&force, &g2),
-        disks: disks.len(),
+        spearman: spearman(&force, &y),
+        disks: sorted.len(),
     })
 }
 
@@ -191,36 +295,87 @@ mod tests {
                 let x = k as f64 / 20.0;
                 DiskSample {
                     force: x,
-                    g2: 2.0 * x.min(6.0) + 0.1,
+                    shares: vec![2.0 * x.min(6.0) + 0.1],
                     radius_px: 1.0,
                 }
             })
             .collect();
         let c = calibrate(&samples).unwrap();
+        assert_eq!((c.alpha, c.beta, c.gamma), (1.0, 0.0, 1.0));
         assert!((c.slope - 2.0).abs() < 1e-9 && (c.intercept - 0.1).abs() < 1e-9);
         let sat = c.saturation.unwrap();
         assert!((5.5..=7.0).contains(&sat), "saturation at {sat}");
         assert!((c.spearman - 1.0).abs() < 1e-12);
-        assert_eq!(c.force(4.1, 1.0), (2.0, false));
-        assert!(c.force(100.0, 1.0).1, "beyond saturation");
+        assert_eq!(c.force(&[4.1], 1.0), (2.0, false));
+        assert!(c.force(&[100.0], 1.0).1, "beyond saturation");
     }
 
-    /// Disks of two sizes whose G² follows the scaling G² r² = 3 F share one line.
+    /// Disks with one to four contacts whose shares grow as the square of the contact force:
+    /// α = ½ recovers the total force exactly, where the plain G² sum (α = 1) ranks it worse.
     #[test]
-    fn two_disk_sizes_share_the_scaled_line() {
-        let samples: Vec<DiskSample> = (0..120)
+    fn alpha_undoes_shares_that_grow_as_the_squared_contact_force() {
+        let samples: Vec<DiskSample> = (0..300u64)
             .map(|k| {
-                let (f, r) = (0.1 + k as f64 / 40.0, if k % 2 == 0 { 10.0 } else { 14.0 });
+                let contacts = 1 + (k % 4) as usize;
+                let f: Vec<f64> = (0..contacts)
+                    .map(|c| 0.1 + ((k * 7919 + c as u64 * 104_729) % 1000) as f64 / 500.0)
+                    .collect();
                 DiskSample {
-                    force: f,
-                    g2: 3.0 * f / (r * r),
-                    radius_px: r,
+                    force: f.iter().sum(),
+                    shares: f.iter().map(|f| 5.0 * f * f).collect(),
+                    radius_px: 10.0,
                 }
             })
             .collect();
         let c = calibrate(&samples).unwrap();
+        assert_eq!((c.alpha, c.beta, c.gamma), (0.5, 0.0, 1.0));
+        assert!((c.slope - 5f64.sqrt()).abs() < 1e-9 && c.intercept.abs() < 1e-9);
+        let force: Vec<f64> = samples.iter().map(|d| d.force).collect();
+        let plain: Vec<f64> = samples
+            .iter()
+            .map(|d| measure(&d.shares, d.radius_px, 1.0, 0.0, 1.0))
+            .collect();
+        assert!(spearman(&force, &plain) < 0.99);
+    }
+
+    /// A measure that grows as √F is squared (γ = 2) to a line over the whole range.
+    #[test]
+    fn gamma_straightens_a_concave_relation() {
+        let samples: Vec<DiskSample> = (1..=200)
+            .map(|k| DiskSample {
+                force: k as f64,
+                shares: vec![0.3 * (k as f64).sqrt()],
+                radius_px: 10.0,
+            })
+            .collect();
+        let c = calibrate(&samples).unwrap();
+        assert_eq!((c.alpha, c.gamma), (1.0, 2.0));
+        assert_eq!(c.saturation, None);
+        assert!((c.slope - 0.09).abs() < 1e-9 && c.intercept.abs() < 1e-9);
+        assert!((c.force(&[0.3 * 50f64.sqrt()], 10.0).0 - 50.0).abs() < 1e-9);
+    }
+
+    /// Disks of two sizes on one line need no radius factor; when the small disks' shares are
+    /// inflated by (10 px / r)^½, β = ½ puts them back on the large disks' line.
+    #[test]
+    fn beta_puts_two_disk_sizes_on_one_line() {
+        let sample = |k: usize, inflate: bool| {
+            let (f, r): (f64, f64) = (0.1 + k as f64 / 40.0, if k % 2 == 0 { 10.0 } else { 14.0 });
+            let s = if inflate { (10.0 / r).sqrt() } else { 1.0 };
+            DiskSample {
+                force: f,
+                shares: vec![3.0 * f * s],
+                radius_px: r,
+            }
+        };
+        let plain: Vec<DiskSample> = (0..120).map(|k| sample(k, false)).collect();
+        let c = calibrate(&plain).unwrap();
+        assert_eq!((c.alpha, c.beta), (1.0, 0.0));
         assert!((c.slope - 3.0).abs() < 1e-9 && c.intercept.abs() < 1e-12);
-        let (f, _) = c.force(3.0 * 2.0 / 196.0, 14.0);
-        assert!((f - 2.0).abs() < 1e-9);
+        assert!((c.force(&[6.0], 14.0).0 - 2.0).abs() < 1e-9);
+        let inflated: Vec<DiskSample> = (0..120).map(|k| sample(k, true)).collect();
+        let c = calibrate(&inflated).unwrap();
+        assert_eq!((c.alpha, c.beta), (1.0, 0.5));
+        assert!((c.spearman - 1.0).abs() < 1e-12);
     }
 }

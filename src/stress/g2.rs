@@ -55,43 +55,48 @@ impl GreyImage {
             + diag(self.at(i + 1, j - 1), self.at(i - 1, j + 1)))
     }
 
-    /// G² of a disk: the mean of the stencil over the pixels whose centres lie within
-    /// `radius − margin` of the centre (pixel coordinates: pixel (c, r) has its centre at
-    /// (c + ½, r + ½)). `None` when the disk is cut by the image edge or has no such pixel.
-    pub fn disk_g2(&self, x: f64, y: f64, radius: f64, margin: f64) -> Option<f64> {
-        if x - radius < 1.0 || y - radius < 1.0 {
-            return None;
-        }
-        if x + radius > (self.width - 1) as f64 || y + radius > (self.height - 1) as f64 {
-            return None;
-        }
-        self.mean_g2_within(x, y, radius - margin)
+    /// Whether the disk of radius `radius` at (x, y) lies wholly inside the image, away from
+    /// its border pixels (where the stencil is not defined).
+    pub fn holds_disk(&self, x: f64, y: f64, radius: f64) -> bool {
+        x - radius >= 1.0
+            && y - radius >= 1.0
+            && x + radius <= (self.width - 1) as f64
+            && y + radius <= (self.height - 1) as f64
     }
 
     /// The mean of the stencil over the pixels whose centres lie within `reach` of (x, y) and
     /// inside the image (the part of a disk cut by the image edge that shows); `None` without
     /// such a pixel.
     pub fn mean_g2_within(&self, x: f64, y: f64, reach: f64) -> Option<f64> {
-        if reach.is_nan() || reach <= 0.0 {
-            return None;
+        let (mut sum, mut count) = (0.0, 0usize);
+        for (col, row) in self.pixels_within(x, y, reach) {
+            sum += self.gradient_squared(col, row);
+            count += 1;
         }
+        (count > 0).then(|| sum / count as f64)
+    }
+
+    /// The pixels (col, row) away from the image's border whose centres lie within `reach` of
+    /// (x, y); none for a reach that is not positive.
+    pub fn pixels_within(
+        &self,
+        x: f64,
+        y: f64,
+        reach: f64,
+    ) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let reach = if reach > 0.0 { reach } else { 0.0 };
         let last_col = (self.width - 2) as f64;
         let last_row = (self.height - 2) as f64;
         let c0 = (x - reach - 0.5).floor().clamp(1.0, last_col) as usize;
         let c1 = (x + reach - 0.5).ceil().clamp(1.0, last_col) as usize;
         let r0 = (y - reach - 0.5).floor().clamp(1.0, last_row) as usize;
         let r1 = (y + reach - 0.5).ceil().clamp(1.0, last_row) as usize;
-        let (mut sum, mut count) = (0.0, 0usize);
-        for row in r0..=r1 {
-            for col in c0..=c1 {
+        (r0..=r1)
+            .flat_map(move |row| (c0..=c1).map(move |col| (col, row)))
+            .filter(move |&(col, row)| {
                 let (dx, dy) = (col as f64 + 0.5 - x, row as f64 + 0.5 - y);
-                if dx * dx + dy * dy <= reach * reach {
-                    sum += self.gradient_squared(col, row);
-                    count += 1;
-                }
-            }
-        }
-        (count > 0).then(|| sum / count as f64)
+                reach > 0.0 && dx * dx + dy * dy <= reach * reach
+            })
     }
 }
 
@@ -106,7 +111,7 @@ mod tests {
             height: 40,
             data: vec![0.3; 1600],
         };
-        assert_eq!(image.disk_g2(20.0, 20.0, 10.0, 2.0), Some(0.0));
+        assert_eq!(image.mean_g2_within(20.0, 20.0, 8.0), Some(0.0));
         let noisy = GreyImage {
             width: 40,
             height: 40,
@@ -114,8 +119,10 @@ mod tests {
                 .map(|k| ((k * 7919) % 101) as f32 / 100.0)
                 .collect(),
         };
-        let g = noisy.disk_g2(20.0, 20.0, 10.0, 2.0).unwrap();
+        let g = noisy.mean_g2_within(20.0, 20.0, 8.0).unwrap();
         assert!(g > 0.0);
-        assert_eq!(noisy.disk_g2(5.0, 20.0, 10.0, 2.0), None, "cut by the edge");
+        assert!(noisy.holds_disk(20.0, 20.0, 10.0));
+        assert!(!noisy.holds_disk(5.0, 20.0, 10.0), "cut by the edge");
+        assert_eq!(noisy.mean_g2_within(20.0, 20.0, 0.0), None);
     }
 }
