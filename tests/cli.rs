@@ -289,6 +289,7 @@ fn render_writes_images_truth_and_settings_reproducibly() {
         "bright.png",
         "network.png",
         "render.json",
+        "optics.json",
         "truth/frame.json",
         "truth/contacts.csv",
     ] {

@@ -48,8 +48,10 @@ fn at_40_and_60_px_per_diameter_disks_contacts_and_g2_meet_the_targets() {
     for (px, q) in [(40.0, 1.0), (60.0, 1.0), (40.0, 1.4), (60.0, 1.4)] {
         let m = case(px, q);
         assert_geometry(&m, 0.15);
-        // The Spearman target (0.96–0.99 over packings, mono- and bidisperse).
+        // The Spearman target (0.96–0.99 over packings, mono- and bidisperse), for the G²
+        // measure and for the fitted forces.
         assert!(m.spearman >= 0.95, "{px} px/d, q = {q}: {m:?}");
+        assert!(m.spearman_fitted >= 0.95, "{px} px/d, q = {q}: {m:?}");
     }
 }
 
@@ -63,6 +65,8 @@ fn at_20_px_per_diameter_disks_and_contacts_are_found_and_g2_ranks_the_forces() 
         // (README), better than the disk's mean G².
         assert!(m.spearman >= 0.85, "q = {q}: {m:?}");
         assert!(m.spearman > m.spearman_g2, "the shares rank better: {m:?}");
+        // The fitted forces meet the target where G² cannot.
+        assert!(m.spearman_fitted >= 0.95, "q = {q}: {m:?}");
     }
 }
 
@@ -368,6 +372,91 @@ fn the_packing_region_edge_flags_calibration_and_contact_rules_do_what_they_say(
     assert!(!out.status.success());
     assert!(
         stderr.contains("old_calibration.json") && stderr.contains("another model"),
+        "{stderr}"
+    );
+    assert!(!refused.exists(), "nothing written");
+}
+
+#[test]
+fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
+    let tmp = util::tempdir();
+    let dir = rendered(tmp.path());
+    let out_dir = tmp.path().join("fitted");
+    let detect = |optics: &Path, out_dir: &Path| {
+        util::run(&[
+            "detect",
+            dir.join("polar.png").to_str().unwrap(),
+            "--bright",
+            "bright.png",
+            "--diameter-px",
+            "40",
+            "--optics",
+            optics.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ])
+    };
+    let out = detect(&dir.join("optics.json"), &out_dir);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    let truth = photonet::frame::Frame::read(&dir.join("truth")).unwrap();
+    let found = photonet::frame::Frame::read(&out_dir.join("polar")).unwrap();
+    let (t, p) = (&truth.particles, &found.particles);
+    let nearest = |x: f64, y: f64| {
+        (0..t.len())
+            .min_by(|&a, &b| {
+                let da = (t.x[a] - x).hypot(t.y[a] - y);
+                da.total_cmp(&(t.x[b] - x).hypot(t.y[b] - y))
+            })
+            .unwrap()
+    };
+    let matched: Vec<usize> = (0..p.len()).map(|k| nearest(p.x[k], p.y[k])).collect();
+    let fitted = &p.extra.iter().find(|c| c.name == "fitted").unwrap().values;
+    let (true_f, fit_f): (Vec<f64>, Vec<f64>) = (0..p.len())
+        .filter(|&k| fitted[k] == 1.0)
+        .map(|k| (t.force[matched[k]], p.force[k]))
+        .unzip();
+    assert!(true_f.len() > p.len() * 3 / 4, "{} fitted", true_f.len());
+    // One fringe at the centre of a disk carrying the mean force (the renderer's default) leaves
+    // the heaviest disks with several fringes and the fit more false minima: 0.94 measured.
+    let disks = photonet::stress::calibration::spearman(&true_f, &fit_f);
+    assert!(disks > 0.9, "disk forces rank at {disks}");
+    // Contact forces: the fitted fn of each true contact found, against the true fn.
+    let true_fn: std::collections::HashMap<(usize, usize), f64> = truth
+        .contacts
+        .i
+        .iter()
+        .zip(&truth.contacts.j)
+        .zip(&truth.contacts.normal)
+        .map(|((&i, &j), &f)| ((i.min(j), i.max(j)), f))
+        .collect();
+    let c = &found.contacts;
+    let (a, b): (Vec<f64>, Vec<f64>) = (0..c.len())
+        .filter_map(|k| {
+            let (i, j) = (matched[c.i[k]], matched[c.j[k]]);
+            true_fn
+                .get(&(i.min(j), i.max(j)))
+                .map(|&f| (f, c.normal[k]))
+        })
+        .unzip();
+    assert!(a.len() > c.len() * 9 / 10);
+    let contacts = photonet::stress::calibration::spearman(&a, &b);
+    assert!(contacts > 0.9, "contact forces rank at {contacts}");
+    // The fitted forces are forces: their scale is the truth's.
+    let ratio = fit_f.iter().sum::<f64>() / true_f.iter().sum::<f64>();
+    assert!((ratio - 1.0).abs() < 0.1, "fitted / true = {ratio}");
+
+    // An optics file with an impossible fringe value is refused, naming it.
+    let bad = tmp.path().join("bad_optics.json");
+    let mut optics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("optics.json")).unwrap()).unwrap();
+    optics["fringe_value_px"] = (-1.0).into();
+    std::fs::write(&bad, optics.to_string()).unwrap();
+    let refused = tmp.path().join("refused");
+    let out = detect(&bad, &refused);
+    let stderr = util::text(&out).1;
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains("bad_optics.json") && stderr.contains("fringe_value_px"),
         "{stderr}"
     );
     assert!(!refused.exists(), "nothing written");

@@ -45,7 +45,7 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             rho: validate::RHO,
         };
         let trial = validate::render_and_analyse(&frame, &case, 1, None)?;
-        let settings = validate::settings(&case, None);
+        let settings = validate::settings(&case, None, None);
         let (seconds, found) = time_min(args.repeat, || {
             analyse(&trial.bright, &trial.polar, &settings, Default::default())
         });

@@ -8,6 +8,7 @@ use crate::detect::hough::Foreground;
 use crate::detect::input::{self, Channel};
 use crate::detect::{self, overlay, Settings};
 use crate::stress::calibration::{self, Calibration};
+use crate::stress::inversion::Optics;
 use anyhow::{bail, Context};
 use clap::Args;
 use rayon::prelude::*;
@@ -68,6 +69,10 @@ pub struct DetectArgs {
     /// 2% of the smallest class's diameter, at least 1.5 px).
     #[arg(long)]
     pub contact_tol_px: Option<f64>,
+    /// A disk touches a side of the container (walls.csv) when its rim is closer than this,
+    /// pixels (default: the contact tolerance plus a quarter of the smallest class's diameter).
+    #[arg(long)]
+    pub wall_tol_px: Option<f64>,
     /// A contact must not show a gap darker than this in the detection image: 0 where the two
     /// disks merge, 1 for a gap as dark as a wide one. Default 0.1 when the disks are found on
     /// a bright-field picture (see --picture); off otherwise, since fringes make a polarized
@@ -82,6 +87,11 @@ pub struct DetectArgs {
     /// force = G²).
     #[arg(long)]
     pub calibration: Option<PathBuf>,
+    /// Optics file (optics.json, as `photonet render` writes it): fit each disk's contact forces
+    /// to its fringe pattern; force = the fitted total normal force, and contacts.csv and
+    /// walls.csv get the fitted fn, ft.
+    #[arg(long)]
+    pub optics: Option<PathBuf>,
 }
 
 /// What a detection picture shows.
@@ -173,6 +183,12 @@ impl DetectArgs {
         if !(tol_px >= 0.0 && tol_px.is_finite()) {
             bail!("--contact-tol-px {tol_px}: must be ≥ 0");
         }
+        let wall_tol_px = self
+            .wall_tol_px
+            .unwrap_or_else(|| contacts::default_wall_tol_px(&classes));
+        if !(wall_tol_px >= 0.0 && wall_tol_px.is_finite()) {
+            bail!("--wall-tol-px {wall_tol_px}: must be ≥ 0");
+        }
         let calibration = match &self.calibration {
             Some(path) => {
                 let text = std::fs::read_to_string(path)
@@ -196,6 +212,19 @@ impl DetectArgs {
             }
             None => None,
         };
+        let optics = match &self.optics {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("{}: cannot read", path.display()))?;
+                let optics: Optics = serde_json::from_str(&text)
+                    .with_context(|| format!("{}: not an optics file", path.display()))?;
+                if let Err(e) = optics.check() {
+                    bail!("{}: {e}", path.display());
+                }
+                Some(optics)
+            }
+            None => None,
+        };
         Ok(Settings {
             classes,
             region,
@@ -203,10 +232,12 @@ impl DetectArgs {
             margin_px,
             contacts: ContactRule {
                 tol_px,
+                wall_tol_px,
                 g2_min: self.contact_g2_min,
                 darkness_max: self.contact_darkness_max,
             },
             calibration,
+            optics,
         })
     }
 }
@@ -347,6 +378,7 @@ fn process(
             "margin_px": settings.margin_px,
             "contacts": settings.contacts,
             "calibration": args.calibration.as_ref().map(|p| p.display().to_string()),
+            "optics": settings.optics,
         }),
     );
     let analysed = detect::analyse(&detect_on, &stress, settings, describe)

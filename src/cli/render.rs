@@ -27,7 +27,8 @@ pub struct RenderArgs {
     #[arg(required = true, value_name = "FRAMES")]
     pub frames: Vec<PathBuf>,
     /// Output root: one folder per frame with polar.png, bright.png, network.png (the contact
-    /// forces drawn on the same pixels), truth/ and render.json.
+    /// forces drawn on the same pixels), truth/, render.json and optics.json (the optics in
+    /// pixel units, for `photonet detect --optics`).
     #[arg(long, default_value = "rendered")]
     pub out: PathBuf,
     /// Pixels per frame length unit (per mean diameter for simulator frames).
@@ -234,6 +235,12 @@ pub fn render_one(
         serde_json::to_string_pretty(&settings)? + "\n",
     )
     .context("cannot write render.json")?;
+    let optics = crate::stress::inversion::Optics::of_camera(cam);
+    std::fs::write(
+        tmp.path().join("optics.json"),
+        serde_json::to_string_pretty(&optics)? + "\n",
+    )
+    .context("cannot write optics.json")?;
     if target.exists() {
         std::fs::remove_dir_all(target)
             .with_context(|| format!("cannot replace {}", target.display()))?;

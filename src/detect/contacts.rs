@@ -26,6 +26,8 @@ pub const DEFAULT_DARKNESS_MAX: f64 = 0.1;
 pub struct ContactRule {
     /// Two disks touch when their centres are closer than r_i + r_j + this, pixels.
     pub tol_px: f64,
+    /// A disk touches a side of the container when its rim is closer than this, pixels.
+    pub wall_tol_px: f64,
     /// When set, a geometric contact also needs at least this G² (full scale² per px²) within
     /// a fifth of the smaller radius of the contact point.
     pub g2_min: Option<f64>,
@@ -146,6 +148,16 @@ pub fn contacts(
         })
     })
     .collect()
+}
+
+/// The default largest gap between a disk's rim and a side of the container for a wall contact,
+/// pixels: the contact tolerance plus a quarter of the smallest class's diameter. A wall of
+/// disks (the simulator's, after the paper) lets a disk sit in the dip between two wall disks,
+/// up to ≈ 0.13 diameters past the inner face and further in a squeezed corner, while the
+/// packing's bounding box is set by the deepest such disk; the second row of disks lies ≳ 0.8
+/// diameters further in.
+pub fn default_wall_tol_px(classes: &[RadiusRange]) -> f64 {
+    default_tol_px(classes) + 0.25 * super::disks::smallest_diameter(classes)
 }
 
 /// Disks within `tol_px` of a side of `domain`, with the side (`bottom` is the y0 side).

@@ -19,6 +19,7 @@ pub mod validate;
 use crate::frame::{Column, Contacts, Domain, Frame, FrameMeta, Source, Units, WallContacts};
 use crate::stress::calibration::{self, Calibration};
 use crate::stress::g2::GreyImage;
+use crate::stress::inversion::{self, DiskFit, Optics};
 use crate::stress::shares::{self, Shares};
 use anyhow::bail;
 use contacts::{Contact, ContactRule};
@@ -58,6 +59,8 @@ pub struct Settings {
     pub contacts: ContactRule,
     /// G² → force, when calibrated.
     pub calibration: Option<Calibration>,
+    /// The optics, to fit each disk's contact forces to its fringe pattern (then the force).
+    pub optics: Option<Optics>,
 }
 
 /// One analysed picture.
@@ -70,6 +73,9 @@ pub struct Analysed {
     /// Each disk's G² shared among its contacts, in the order of
     /// [`crate::stress::shares::contact_points`] of `frame`.
     pub shares: Vec<Shares>,
+    /// Each disk's fitted loads in the same order, when the optics were given (`None` for a
+    /// disk cut by the image edge or that could not be fitted); empty without optics.
+    pub fits: Vec<Option<DiskFit>>,
     /// Contacts between disks.
     pub contacts: Vec<Contact>,
     /// The frame (pixel units, y down).
@@ -124,13 +130,94 @@ pub fn analyse(
         })
         .collect();
     let g2 = set_forces(&mut frame, &shares, settings.calibration.as_ref());
+    let fits = match &settings.optics {
+        Some(optics) => {
+            let fits: Vec<Option<DiskFit>> = detection
+                .disks
+                .par_iter()
+                .zip(&points)
+                .map(|(d, points)| {
+                    let c = d.circle;
+                    let fit = || {
+                        inversion::fit_disk(
+                            stress,
+                            (c.x, c.y, c.r),
+                            settings.margin_px,
+                            points,
+                            optics,
+                        )
+                    };
+                    if d.edge {
+                        None
+                    } else {
+                        fit()
+                    }
+                })
+                .collect();
+            set_fitted_forces(&mut frame, &fits);
+            fits
+        }
+        None => Vec::new(),
+    };
     Ok(Analysed {
         detection,
         g2,
         shares,
+        fits,
         contacts,
         frame,
     })
+}
+
+/// Writes the fitted contact forces into `frame`: each disk's force is its total fitted normal
+/// force (0 where no fit, column `fitted` 0); a contact's fn and ft are the means of its two
+/// disks' fits (the one fit where only one disk was fitted), a wall contact's its disk's.
+fn set_fitted_forces(frame: &mut Frame, fits: &[Option<DiskFit>]) {
+    let loads: Vec<Vec<[f64; 2]>> = fits
+        .iter()
+        .map(|f| match f {
+            // The frame's tangent of a contact is minus the fit's t̂ (see `inversion`).
+            Some(f) => f
+                .normal
+                .iter()
+                .zip(&f.tangential)
+                .map(|(&n, &t)| [n, -t])
+                .collect(),
+            None => Vec::new(),
+        })
+        .collect();
+    let lists: Vec<&[[f64; 2]]> = loads.iter().map(Vec::as_slice).collect();
+    let (pairs, walls) = shares::by_contact(frame, &lists);
+    let p = &mut frame.particles;
+    p.force = fits
+        .iter()
+        .map(|f| f.as_ref().map_or(0.0, DiskFit::total))
+        .collect();
+    p.extra.push(Column {
+        name: "fitted".into(),
+        values: fits.iter().map(|f| f64::from(f.is_some())).collect(),
+    });
+    let c = &mut frame.contacts;
+    for (k, sides) in pairs.iter().enumerate() {
+        let known: Vec<[f64; 2]> = sides.iter().flatten().copied().collect();
+        if !known.is_empty() {
+            let n = known.len() as f64;
+            c.normal[k] = known.iter().map(|v| v[0]).sum::<f64>() / n;
+            c.tangential[k] = known.iter().map(|v| v[1]).sum::<f64>() / n;
+        }
+    }
+    if let Some(w) = &mut frame.walls {
+        for (k, load) in walls.iter().enumerate() {
+            if let Some([n, t]) = load {
+                w.normal[k] = *n;
+                w.tangential[k] = *t;
+            }
+        }
+    }
+    frame.meta.extra.insert(
+        "contact_forces".into(),
+        json!("fitted to each disk's fringe pattern (--optics): a contact's fn, ft are the means of its two disks' fits"),
+    );
 }
 
 /// Writes each disk's G² (`g2`) and force into `frame`, with the contacts' G² shares
@@ -165,12 +252,13 @@ fn set_forces(frame: &mut Frame, shares: &[Shares], calibration: Option<&Calibra
         }
         None => p.force.clone_from(&g2),
     }
-    let pairs = shares::pair_shares(frame, shares);
+    let lists: Vec<&[f64]> = shares.iter().map(|s| s.sums.as_slice()).collect();
+    let (pairs, _) = shares::by_contact(frame, &lists);
     let c = &mut frame.contacts;
-    c.extra
-        .push(column("share_i", pairs.iter().map(|s| s[0]).collect()));
-    c.extra
-        .push(column("share_j", pairs.iter().map(|s| s[1]).collect()));
+    for (side, name) in [(0, "share_i"), (1, "share_j")] {
+        let values = pairs.iter().map(|s| s[side].unwrap_or(0.0)).collect();
+        c.extra.push(column(name, values));
+    }
     g2
 }
 
@@ -262,7 +350,7 @@ fn to_frame(
         column("darkness", found.iter().map(|c| c.darkness).collect()),
     ];
     let mut walls = WallContacts::default();
-    for (k, wall) in contacts::wall_contacts(disks, &domain, settings.contacts.tol_px) {
+    for (k, wall) in contacts::wall_contacts(disks, &domain, settings.contacts.wall_tol_px) {
         walls.particle.push(k);
         walls.wall.push(wall);
         walls.normal.push(0.0);

@@ -15,6 +15,7 @@ use crate::analysis::sweep::{self, Levels};
 use crate::frame::Frame;
 use crate::stress::calibration::{self, Calibration, DiskSample};
 use crate::stress::g2::GreyImage;
+use crate::stress::inversion::Optics;
 use anyhow::Context;
 use photonet_sim::params::{NamedSystem, Params};
 use photonet_sim::protocol::{Observer, Run, SimError};
@@ -76,6 +77,16 @@ pub struct Metrics {
     /// Spearman correlation of the disk's mean G² (times r², as the calibration before contact
     /// shares) and the true force over the disks of `spearman`: what the shares add.
     pub spearman_g2: f64,
+    /// Spearman correlation of the fitted total normal force and the true force over the matched
+    /// disks not cut by the image edge that were fitted (`photonet detect --optics`).
+    pub spearman_fitted: f64,
+    /// Disks of `spearman_fitted`.
+    pub fitted_disks: usize,
+    /// Spearman correlation of the fitted and true normal forces of the true contacts found
+    /// between two fitted disks.
+    pub contact_spearman_fitted: f64,
+    /// f_p of the image frame with fitted forces.
+    pub fp_fitted: f64,
     /// True contacts between matched disks that were found.
     pub contact_recall: f64,
     /// Contacts found between matched disks that are true.
@@ -150,7 +161,7 @@ pub fn classes(case: &Case) -> Vec<RadiusRange> {
 }
 
 /// The pipeline's settings for a case.
-pub fn settings(case: &Case, calibration: Option<Calibration>) -> Settings {
+pub fn settings(case: &Case, calibration: Option<Calibration>, optics: Option<Optics>) -> Settings {
     let classes = classes(case);
     Settings {
         classes: classes.clone(),
@@ -161,10 +172,12 @@ pub fn settings(case: &Case, calibration: Option<Calibration>) -> Settings {
             .unwrap_or_else(|| super::default_margin_px(&classes)),
         contacts: super::contacts::ContactRule {
             tol_px: super::contacts::default_tol_px(&classes),
+            wall_tol_px: super::contacts::default_wall_tol_px(&classes),
             g2_min: None,
             darkness_max: Some(super::contacts::DEFAULT_DARKNESS_MAX),
         },
         calibration,
+        optics,
     }
 }
 
@@ -236,7 +249,7 @@ pub fn render_and_analyse(
     let analysed = analyse(
         &bright,
         &polar,
-        &settings(case, calibration),
+        &settings(case, calibration, None),
         Default::default(),
     )?;
     Ok(Trial {
@@ -322,6 +335,14 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
     if let Some(dir) = keep {
         trial.write(dir)?;
     }
+    // The same pictures with the contact forces fitted under the camera's optics.
+    let optics = Optics::of_camera(&camera(case, &test)?);
+    let fitted = analyse(
+        &trial.bright,
+        &trial.polar,
+        &settings(case, None, Some(optics)),
+        Default::default(),
+    )?;
     let Trial {
         truth, analysed, ..
     } = trial;
@@ -352,6 +373,14 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         .collect();
     let (f, g): (Vec<f64>, Vec<f64>) = in_range.iter().map(|r| (r.0, r.1)).unzip();
     let g2: Vec<f64> = in_range.iter().map(|r| r.2).collect();
+    let (ff, fg): (Vec<f64>, Vec<f64>) = matches
+        .iter()
+        .enumerate()
+        .filter_map(|(d, m)| {
+            let k = (*m)?;
+            fitted.fits[d].as_ref().map(|fit| (p.force[k], fit.total()))
+        })
+        .unzip();
     let (fa, ga): (Vec<f64>, Vec<f64>) = matches
         .iter()
         .enumerate()
@@ -387,8 +416,30 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         })
         .collect();
     let hits = found.intersection(&true_set).count();
+    // Fitted normal forces of the contacts found that are true, against the true ones.
+    let true_fn: std::collections::HashMap<(usize, usize), f64> = truth
+        .contacts
+        .i
+        .iter()
+        .zip(&truth.contacts.j)
+        .zip(&truth.contacts.normal)
+        .map(|((&i, &j), &f)| ((i.min(j), i.max(j)), f))
+        .collect();
+    let fc = &fitted.frame.contacts;
+    let (cf_true, cf_fit): (Vec<f64>, Vec<f64>) =
+        fc.i.iter()
+            .zip(&fc.j)
+            .zip(&fc.normal)
+            .filter_map(|((&i, &j), &f)| {
+                let (a, b) = (to_truth(i)?, to_truth(j)?);
+                let both = fitted.fits[i].is_some() && fitted.fits[j].is_some();
+                both.then(|| true_fn.get(&(a.min(b), a.max(b))).map(|&t| (t, f)))
+                    .flatten()
+            })
+            .unzip();
     let [fp_t, s_t, f_t] = percolation_summary(&truth)?;
     let [fp_i, s_i, f_i] = percolation_summary(&analysed.frame)?;
+    let [fp_fit, ..] = percolation_summary(&fitted.frame)?;
     let ratio = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
     Ok(Metrics {
         case: *case,
@@ -405,6 +456,10 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         spearman_disks: f.len(),
         spearman_all: calibration::spearman(&fa, &ga),
         spearman_g2: calibration::spearman(&f, &g2),
+        spearman_fitted: calibration::spearman(&ff, &fg),
+        fitted_disks: ff.len(),
+        contact_spearman_fitted: calibration::spearman(&cf_true, &cf_fit),
+        fp_fitted: fp_fit,
         contact_recall: ratio(hits, true_between.len()),
         contact_precision: ratio(hits, found.len()),
         fp: [fp_t, fp_i],

@@ -47,20 +47,33 @@ pub fn contact_points(frame: &Frame) -> Vec<Vec<[f64; 2]>> {
     points
 }
 
-/// For each contact (i, j) of `frame`, i's share and j's share, `shares` listing every
-/// particle's shares in the order of [`contact_points`].
-pub fn pair_shares(frame: &Frame, shares: &[Shares]) -> Vec<[f64; 2]> {
+/// Values listed per particle in the order of [`contact_points`] (`per_particle[k][c]` for its
+/// c-th contact point), regrouped per contact: for each contact (i, j) of `frame` the pair
+/// (i's value, j's value), and for each wall contact its particle's value (`None` where a
+/// particle's list is short).
+pub fn by_contact<T: Copy>(
+    frame: &Frame,
+    per_particle: &[&[T]],
+) -> (Vec<[Option<T>; 2]>, Vec<Option<T>>) {
     let mut next = vec![0usize; frame.particles.len()];
     let mut take = |k: usize| {
-        let s = shares[k].sums.get(next[k]).copied().unwrap_or(0.0);
+        let v = per_particle[k].get(next[k]).copied();
         next[k] += 1;
-        s
+        v
     };
     let c = &frame.contacts;
-    c.i.iter()
-        .zip(&c.j)
-        .map(|(&i, &j)| [take(i), take(j)])
-        .collect()
+    let pairs =
+        c.i.iter()
+            .zip(&c.j)
+            .map(|(&i, &j)| [take(i), take(j)])
+            .collect();
+    let walls = frame
+        .walls
+        .iter()
+        .flat_map(|w| w.particle.iter())
+        .map(|&k| take(k))
+        .collect();
+    (pairs, walls)
 }
 
 /// A disk's G² shared among its contacts.
@@ -151,7 +164,10 @@ mod tests {
                 pixels: 7,
             },
         ];
-        assert_eq!(pair_shares(&pair(), &shares), vec![[1.0, 3.0]]);
+        let lists: Vec<&[f64]> = shares.iter().map(|s| s.sums.as_slice()).collect();
+        let (pairs, walls) = by_contact(&pair(), &lists);
+        assert_eq!(pairs, vec![[Some(1.0), Some(3.0)]]);
+        assert_eq!(walls, vec![Some(2.0)]);
     }
 
     /// A gradient confined to the right half of a disk goes to the contact on the right; the

@@ -1,0 +1,498 @@
+//! Photoelastic force inversion: the contact forces of each disk fitted to its fringe pattern.
+//!
+//! Where G² only ranks disks, the pattern itself fixes the forces once the optics are known
+//! (Majmudar & Behringer, Nature 435, 1079 (2005); Daniels, Kollmer & Puckett, Rev. Sci.
+//! Instrum. 88, 051808 (2017)). The model of a disk of radius R with contacts c at rim angles
+//! β_c is the renderer's ([`photonet_sim::render::stress`] for the stress, the same optics): for
+//! normal and tangential forces (f_n,c, f_t,c), pushing with f_n,c (−n̂_c) + f_t,c t̂_c at the rim
+//! point R n̂_c (n̂_c = (cos β_c, sin β_c), t̂_c = (−sin β_c, cos β_c)), the stress is linear in the
+//! forces, σ(x) = Σ_c f_n,c B_n,c(x) + f_t,c B_t,c(x), with B the stress of a unit load. The
+//! intensity of a sample point inside the disk is I = g (I_leak + I₀ sin²(π N)) with
+//! N = (σ₁ − σ₂)/f_σ (cos² for a bright-field polariscope), g a gain for uneven lighting, g I_bg
+//! outside; a pixel averages its supersample² points, and the Gaussian point-spread function
+//! blurs the pixels. The forces f_n ≥ 0, f_t and g ∈ [`GAIN_RANGE`] minimise
+//! Σ (I_model − I_image)² over the pixels within R − margin of the centre: Levenberg–Marquardt
+//! with the exact Jacobian from uniform starting loads. The sin² makes the fit multimodal, so a
+//! fit that stays poor is redone from a ladder of loads, each fitted first to the picture and
+//! model blurred further (coarser fringes, fewer false minima). Written here because no Rust
+//! crate does photoelastic inversion, and these bounded 3–20 parameter problems need only
+//! nalgebra's Cholesky solve.
+
+use super::g2::GreyImage;
+use nalgebra::{DMatrix, DVector};
+use photonet_sim::render::camera::{Camera, Polariscope};
+use photonet_sim::render::stress::{principal_difference, DiskLoads, Load};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The optics and camera as the inversion needs them, in pixel units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Optics {
+    /// f_σ: principal stress difference per fringe, force per pixel.
+    pub fringe_value_px: f64,
+    /// Dark- or bright-field circular polariscope.
+    pub polariscope: Polariscope,
+    /// I₀, the polariscope's full intensity (fraction of full scale).
+    pub intensity: f64,
+    /// Light through the disks at zero stress.
+    pub light_leak: f64,
+    /// Level between disks.
+    pub background: f64,
+    /// Standard deviation of the Gaussian point-spread function, pixels.
+    pub blur_px: f64,
+    /// Point loads are spread over this distance from their contact point, pixels.
+    pub contact_blur_px: f64,
+    /// Sample points per pixel side.
+    pub supersample: usize,
+}
+
+impl Optics {
+    /// The optics of a renderer camera (`photonet render` writes them as optics.json).
+    pub fn of_camera(cam: &Camera) -> Optics {
+        Optics {
+            fringe_value_px: cam.fringe_value / cam.px_per_d,
+            polariscope: cam.polariscope,
+            intensity: cam.intensity,
+            light_leak: cam.light_leak,
+            background: cam.background,
+            blur_px: cam.blur_px,
+            contact_blur_px: cam.contact_blur_px,
+            supersample: cam.supersample,
+        }
+    }
+
+    /// Checks every field; the message names it.
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.fringe_value_px > 0.0 && self.fringe_value_px.is_finite()) {
+            return Err(format!(
+                "fringe_value_px = {}: must be > 0",
+                self.fringe_value_px
+            ));
+        }
+        for (name, v) in [
+            ("intensity", self.intensity),
+            ("light_leak", self.light_leak),
+            ("background", self.background),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!("{name} = {v}: must lie in [0, 1]"));
+            }
+        }
+        for (name, v) in [
+            ("blur_px", self.blur_px),
+            ("contact_blur_px", self.contact_blur_px),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(format!("{name} = {v}: must be ≥ 0"));
+            }
+        }
+        if !(1..=8).contains(&self.supersample) {
+            return Err(format!(
+                "supersample = {}: must be 1 to 8",
+                self.supersample
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The fitted loads of one disk, in the order of its contact points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiskFit {
+    /// f_n of each contact (≥ 0, pushing inward), force units of f_σ × px.
+    pub normal: Vec<f64>,
+    /// f_t of each contact along t̂ = (−sin β, cos β) in the picture's axes.
+    pub tangential: Vec<f64>,
+    /// The lighting gain g.
+    pub gain: f64,
+    /// Root-mean-square residual, fraction of full scale.
+    pub rms: f64,
+}
+
+impl DiskFit {
+    /// The disk's total normal force Σ_c f_n,c (the simulator's per-particle `force`).
+    pub fn total(&self) -> f64 {
+        self.normal.iter().sum()
+    }
+}
+
+/// A disk's fixed part of the model: its pixels, sample points and unit-load stresses.
+struct Model<'a> {
+    optics: &'a Optics,
+    contacts: usize,
+    /// Pixels of the patch (row-major, `cols` wide) and the weight of each sample.
+    cols: usize,
+    pixels: usize,
+    /// Per sample point inside the disk: its pixel, then its 2·contacts unit-load stresses.
+    inside: Vec<(usize, Vec<[f64; 3]>)>,
+    /// Points outside the disk per pixel (their level is g I_bg).
+    outside: Vec<f64>,
+    /// Fitted pixels: patch index and observed intensity.
+    targets: Vec<(usize, f64)>,
+    /// Normalized 1D Gaussian kernel of the point-spread function, radius `kernel.len() / 2`.
+    kernel: Vec<f64>,
+}
+
+/// The normalized Gaussian kernel of standard deviation `sigma` pixels over ±⌈3σ⌉ (the
+/// renderer's), `[1]` without blur.
+fn gaussian_kernel(sigma: f64) -> Vec<f64> {
+    if sigma <= 0.0 {
+        return vec![1.0];
+    }
+    let radius = (3.0 * sigma).ceil() as i64;
+    let k: Vec<f64> = (-radius..=radius)
+        .map(|i| (-((i * i) as f64) / (2.0 * sigma * sigma)).exp())
+        .collect();
+    let total: f64 = k.iter().sum();
+    k.into_iter().map(|v| v / total).collect()
+}
+
+impl<'a> Model<'a> {
+    /// The model of a disk; with `smoothing` > 0 both the model and the picture are blurred
+    /// by a further Gaussian of that standard deviation (pixels).
+    fn new(
+        image: &GreyImage,
+        (x, y, radius): (f64, f64, f64),
+        margin: f64,
+        points: &[[f64; 2]],
+        optics: &'a Optics,
+        smoothing: f64,
+    ) -> Option<Model<'a>> {
+        let kernel = gaussian_kernel(optics.blur_px.hypot(smoothing));
+        let smooth = gaussian_kernel(smoothing);
+        let half = (smooth.len() / 2) as isize;
+        let at = |col: usize, row: usize| -> f64 {
+            let mut v = 0.0;
+            for (a, wa) in smooth.iter().enumerate() {
+                for (b, wb) in smooth.iter().enumerate() {
+                    let r = (row as isize + a as isize - half).clamp(0, image.height as isize - 1);
+                    let c = (col as isize + b as isize - half).clamp(0, image.width as isize - 1);
+                    v += wa * wb * image.data[r as usize * image.width + c as usize] as f64;
+                }
+            }
+            v
+        };
+        let reach = (kernel.len() / 2) as f64;
+        let c0 = (x - radius - reach - 1.0).floor();
+        let r0 = (y - radius - reach - 1.0).floor();
+        let c1 = (x + radius + reach + 1.0).ceil();
+        let r1 = (y + radius + reach + 1.0).ceil();
+        if c0 < 0.0 || r0 < 0.0 || c1 >= image.width as f64 || r1 >= image.height as f64 {
+            return None;
+        }
+        let (c0, r0) = (c0 as usize, r0 as usize);
+        let (cols, rows) = (c1 as usize - c0 + 1, r1 as usize - r0 + 1);
+        let targets: Vec<(usize, f64)> = image
+            .pixels_within(x, y, radius - margin)
+            .map(|(col, row)| ((row - r0) * cols + (col - c0), at(col, row)))
+            .collect();
+        if targets.is_empty() || points.is_empty() {
+            return None;
+        }
+        // One prepared disk per unit load: inward normal, then tangential, for each contact.
+        let unit: Vec<_> = points
+            .iter()
+            .flat_map(|p| {
+                let beta = (p[1] - y).atan2(p[0] - x);
+                let (c, s) = (beta.cos(), beta.sin());
+                [[-c, -s], [-s, c]].map(|force| {
+                    DiskLoads {
+                        radius,
+                        loads: vec![Load { angle: beta, force }],
+                    }
+                    .prepare()
+                })
+            })
+            .collect();
+        let ss = optics.supersample;
+        let mut inside = Vec::new();
+        let mut outside = vec![0.0; cols * rows];
+        for row in 0..rows {
+            for col in 0..cols {
+                let k = row * cols + col;
+                for a in 0..ss {
+                    for b in 0..ss {
+                        let px = (c0 + col) as f64 + (b as f64 + 0.5) / ss as f64 - x;
+                        let py = (r0 + row) as f64 + (a as f64 + 0.5) / ss as f64 - y;
+                        if px * px + py * py < radius * radius {
+                            let basis = unit
+                                .iter()
+                                .map(|d| d.stress([px, py], optics.contact_blur_px))
+                                .collect();
+                            inside.push((k, basis));
+                        } else {
+                            outside[k] += 1.0;
+                        }
+                    }
+                }
+            }
+        }
+        Some(Model {
+            optics,
+            contacts: points.len(),
+            cols,
+            pixels: cols * rows,
+            inside,
+            outside,
+            targets,
+            kernel,
+        })
+    }
+
+    /// Residuals (model − image) at the targets and their Jacobian for parameters
+    /// p = (f_n,1, f_t,1, …, f_n,C, f_t,C, g).
+    fn evaluate(&self, p: &[f64]) -> (DVector<f64>, DMatrix<f64>) {
+        let o = self.optics;
+        let params = p.len();
+        let gain = p[params - 1];
+        let weight = 1.0 / (o.supersample * o.supersample) as f64;
+        // Per pixel: the unblurred intensity and its derivatives.
+        let mut value = vec![0.0; self.pixels];
+        let mut grad = vec![0.0; self.pixels * params];
+        let sign = match o.polariscope {
+            Polariscope::DarkField => 1.0,
+            Polariscope::BrightField => -1.0,
+        };
+        for (k, basis) in &self.inside {
+            let mut s = [0.0; 3];
+            for (b, &f) in basis.iter().zip(p) {
+                s[0] += f * b[0];
+                s[1] += f * b[1];
+                s[2] += f * b[2];
+            }
+            let diff = principal_difference(s);
+            let n = diff / o.fringe_value_px;
+            let phase = match o.polariscope {
+                Polariscope::DarkField => (PI * n).sin().powi(2),
+                Polariscope::BrightField => (PI * n).cos().powi(2),
+            };
+            let level = o.light_leak + o.intensity * phase;
+            value[*k] += weight * gain * level;
+            let g = &mut grad[k * params..(k + 1) * params];
+            g[params - 1] += weight * level;
+            if diff > 0.0 {
+                // dI/dN · dN/dσ along each unit load.
+                let di_dn = sign * o.intensity * PI * (2.0 * PI * n).sin();
+                let scale = weight * gain * di_dn / (o.fringe_value_px * diff);
+                for (gi, b) in g.iter_mut().zip(basis) {
+                    *gi += scale * ((s[0] - s[1]) * (b[0] - b[1]) + 4.0 * s[2] * b[2]);
+                }
+            }
+        }
+        for (k, &count) in self.outside.iter().enumerate() {
+            let level = weight * count * o.background;
+            value[k] += gain * level;
+            grad[k * params + params - 1] += level;
+        }
+        // Blur at the targets only: a target is never within the kernel's reach of the
+        // patch's edge.
+        let reach = self.kernel.len() / 2;
+        let mut residual = DVector::zeros(self.targets.len());
+        let mut jac = DMatrix::zeros(self.targets.len(), params);
+        for (t, &(k, observed)) in self.targets.iter().enumerate() {
+            let (row, col) = (k / self.cols, k % self.cols);
+            let mut v = 0.0;
+            for (a, wa) in self.kernel.iter().enumerate() {
+                for (b, wb) in self.kernel.iter().enumerate() {
+                    let q = (row + a - reach) * self.cols + (col + b - reach);
+                    let w = wa * wb;
+                    v += w * value[q];
+                    for (j, gq) in grad[q * params..(q + 1) * params].iter().enumerate() {
+                        jac[(t, j)] += w * gq;
+                    }
+                }
+            }
+            residual[t] = v - observed;
+        }
+        (residual, jac)
+    }
+}
+
+/// The uniform contact loads a fit starts from, in diametral loads that show one fringe at the
+/// centre …
+const QUICK_STARTS: [f64; 2] = [0.15, 0.5];
+/// … and, when neither fits to within this root-mean-square residual (fraction of full scale,
+/// a few times the noise of a typical camera), …
+const RETRY_RMS: f64 = 0.04;
+/// … from this ladder of loads, fitted first with an extra blur of [`SMOOTHING_PX`].
+const STARTS: [f64; 4] = [0.1, 0.3, 1.0, 3.0];
+/// The extra blur of the first, coarse fit, pixels.
+const SMOOTHING_PX: f64 = 1.5;
+
+/// The lighting gain's bounds: without them a disk can trade its light for extra fringes.
+pub const GAIN_RANGE: [f64; 2] = [0.7, 1.4];
+
+/// Levenberg–Marquardt from `start`, keeping every f_n ≥ 0 and the gain within [`GAIN_RANGE`]; the parameters and the sum of
+/// squared residuals.
+fn minimise(model: &Model, start: Vec<f64>) -> (Vec<f64>, f64) {
+    let mut p = start;
+    let (mut r, mut j) = model.evaluate(&p);
+    let mut cost = r.norm_squared();
+    let mut lambda = 1e-3;
+    for _ in 0..60 {
+        let jt = j.transpose();
+        let jtj = &jt * &j;
+        let g = &jt * &r;
+        let mut a = jtj.clone();
+        for k in 0..p.len() {
+            a[(k, k)] += lambda * jtj[(k, k)].max(1e-12);
+        }
+        let Some(step) = a.cholesky().map(|c| c.solve(&(-&g))) else {
+            lambda *= 10.0;
+            continue;
+        };
+        let mut trial = p.clone();
+        let last = p.len() - 1;
+        for (k, (t, d)) in trial.iter_mut().zip(step.iter()).enumerate() {
+            *t += d;
+            if k == last {
+                *t = t.clamp(GAIN_RANGE[0], GAIN_RANGE[1]);
+            } else if k % 2 == 0 {
+                *t = t.max(0.0);
+            }
+        }
+        let (r_new, j_new) = model.evaluate(&trial);
+        let cost_new = r_new.norm_squared();
+        if cost_new < cost {
+            let gain = (cost - cost_new) / cost.max(1e-300);
+            p = trial;
+            r = r_new;
+            j = j_new;
+            cost = cost_new;
+            lambda = (lambda / 3.0).max(1e-9);
+            if gain < 1e-7 {
+                break;
+            }
+        } else {
+            lambda *= 4.0;
+            if lambda > 1e8 {
+                break;
+            }
+        }
+    }
+    (p, cost)
+}
+
+/// Fits the loads of the disk of radius `radius` at (x, y) (pixels) on `image`, one per
+/// contact point, over its pixels within `radius − margin`; `None` for a disk without contacts,
+/// without pixels, or too near the image's edge for its blurred model.
+pub fn fit_disk(
+    image: &GreyImage,
+    (x, y, radius): (f64, f64, f64),
+    margin: f64,
+    points: &[[f64; 2]],
+    optics: &Optics,
+) -> Option<DiskFit> {
+    let model = Model::new(image, (x, y, radius), margin, points, optics, 0.0)?;
+    // The diametral load that shows one fringe at the centre, N = 8F/(π D f_σ) = 1.
+    let one_fringe = PI * 2.0 * radius * optics.fringe_value_px / 8.0;
+    let contacts = model.contacts;
+    let params = 2 * contacts + 1;
+    let uniform = |scale: f64| {
+        let mut p = vec![0.0; params];
+        for c in 0..contacts {
+            p[2 * c] = scale * one_fringe;
+        }
+        p[params - 1] = 1.0;
+        p
+    };
+    // Two uniform starts; where neither fits to within RETRY_RMS, the ladder of uniform starts
+    // fitted first to the smoothed picture, whose coarser fringes leave fewer false minima, then
+    // to the picture itself.
+    let targets = model.targets.len() as f64;
+    let best = |fits: Vec<(Vec<f64>, f64)>| fits.into_iter().min_by(|a, b| a.1.total_cmp(&b.1));
+    let (mut p, mut cost) = best(
+        QUICK_STARTS
+            .iter()
+            .map(|&load| minimise(&model, uniform(load)))
+            .collect(),
+    )?;
+    if (cost / targets).sqrt() > RETRY_RMS {
+        let coarse = Model::new(image, (x, y, radius), margin, points, optics, SMOOTHING_PX)?;
+        let ladder = STARTS
+            .iter()
+            .map(|&load| minimise(&model, minimise(&coarse, uniform(load)).0))
+            .collect();
+        if let Some((q, c)) = best(ladder).filter(|(_, c)| *c < cost) {
+            (p, cost) = (q, c);
+        }
+    }
+    Some(DiskFit {
+        normal: (0..contacts).map(|c| p[2 * c]).collect(),
+        tangential: (0..contacts).map(|c| p[2 * c + 1]).collect(),
+        gain: p[2 * contacts],
+        rms: (cost / model.targets.len() as f64).sqrt(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::{Domain, Frame, FrameMeta, Source, Units, Wall, WallContacts};
+    use photonet_sim::render::camera;
+
+    /// One disk of diameter 1 squeezed between the left and right walls by `f`, and pressed
+    /// down by `g` from the top wall (frame units: lengths in diameters).
+    fn squeezed(f: f64, g: f64) -> Frame {
+        let mut frame = Frame {
+            meta: FrameMeta::new(
+                Source::Sim,
+                Units::Diameters,
+                Domain {
+                    x0: 0.0,
+                    y0: 0.0,
+                    x1: 1.0,
+                    y1: 1.0,
+                },
+            ),
+            particles: Default::default(),
+            contacts: Default::default(),
+            walls: Some(WallContacts::default()),
+        };
+        frame.particles.push(0, 0.5, 0.5, 0.5, 2.0 * f + g);
+        let w = frame.walls.as_mut().unwrap();
+        for (wall, force) in [(Wall::Left, f), (Wall::Right, f), (Wall::Top, g)] {
+            w.particle.push(0);
+            w.wall.push(wall);
+            w.normal.push(force);
+            w.tangential.push(0.0);
+        }
+        frame
+    }
+
+    /// A noise-free rendered disk gives back the loads it was rendered with.
+    #[test]
+    fn recovers_the_wall_loads_of_a_rendered_disk() {
+        let (f, g) = (1.0, 0.4);
+        let frame = squeezed(f, g);
+        let cam = Camera {
+            px_per_d: 30.0,
+            fringe_value: 8.0 * f / PI / 0.8,
+            read_noise: 0.0,
+            full_well: 0.0,
+            bits: 16,
+            lighting_gradient: 0.0,
+            ..Camera::default()
+        };
+        let r = camera::render(&frame, &cam, 1);
+        let image = GreyImage {
+            width: r.width,
+            height: r.height,
+            data: r.polar,
+        };
+        let p = &r.truth.particles;
+        let (x, y, radius) = (p.x[0], p.y[0], p.r[0]);
+        // Left, right, and the truth frame's `bottom` (the picture's top, y0 side).
+        let points = [[x - radius, y], [x + radius, y], [x, y - radius]];
+        let optics = Optics::of_camera(&cam);
+        let fit = fit_disk(&image, (x, y, radius), 1.0, &points, &optics).unwrap();
+        let expected = [f, f, g];
+        for (got, want) in fit.normal.iter().zip(expected) {
+            assert!((got - want).abs() < 0.03 * f, "{fit:?}");
+        }
+        assert!(fit.tangential.iter().all(|t| t.abs() < 0.03 * f), "{fit:?}");
+        assert!((fit.gain - 1.0).abs() < 0.01, "{fit:?}");
+        assert!(fit.rms < 2e-3, "{fit:?}");
+        assert!((fit.total() - (2.0 * f + g)).abs() < 0.05 * f);
+    }
+}
