@@ -355,6 +355,7 @@ fn the_packing_region_edge_flags_calibration_and_contact_rules_do_what_they_say(
     // A calibration of another model (as an older photonet wrote) is refused, naming the file.
     let mut old = cal.clone();
     old["model"] = "G2 r^2 = slope * F + intercept, r the radius in px".into();
+    old.as_object_mut().unwrap().remove("alpha");
     let old_file = tmp.path().join("old_calibration.json");
     std::fs::write(&old_file, old.to_string()).unwrap();
     let refused = tmp.path().join("refused");

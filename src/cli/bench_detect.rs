@@ -4,11 +4,14 @@
 //! protocol) is rendered with the validation camera at the resolution that gives each image
 //! size. Timed: detection with refinement, G² and contacts on one picture with all threads
 //! (the minimum of the repeats), then a batch of four pictures processed in parallel, as
-//! `photonet detect` does. Decoding and writing files are timed apart.
+//! `photonet detect` does. Decoding and writing files are timed apart, and the same picture is
+//! analysed once more with every disk's contact forces fitted (`photonet detect --optics`), up to
+//! 4 Mpx.
 
 use super::bench::time_min;
 use crate::detect::validate::{self, Case};
 use crate::detect::{analyse, input};
+use crate::stress::inversion::Optics;
 use anyhow::Context;
 use clap::Args;
 use rayon::prelude::*;
@@ -24,6 +27,10 @@ pub struct DetectBench {
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
 }
+
+/// The largest picture whose contact forces are fitted too, megapixels (the fit's cost grows
+/// with the pixels per disk).
+const FIT_MPX: f64 = 4.0;
 
 /// Wall length of the benchmark packing (about 1000 disks).
 const L: usize = 36;
@@ -66,10 +73,25 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             .write(dir.path())
             .context("writing the benchmark images")?;
         let (read_seconds, _) = time_min(args.repeat, || input::read(&png).map(|_| ()));
+        // The same picture with every disk's contact forces fitted (`detect --optics`), once, up
+        // to FIT_MPX.
+        let fitting = if mpx <= FIT_MPX {
+            let cam = validate::camera(&case, &frame)?;
+            let settings = validate::settings(&case, None, Some(Optics::of_camera(&cam)));
+            let start = Instant::now();
+            let fitted = analyse(&trial.bright, &trial.polar, &settings, Default::default())?;
+            format!(
+                "; with the contact forces of {} disks fitted: {:.2} s",
+                fitted.fits.iter().flatten().count(),
+                start.elapsed().as_secs_f64()
+            )
+        } else {
+            String::new()
+        };
         println!(
             "detect: {:.1} Mpx ({} x {} px, {:.0} px/d), {} of {disks} disks found, {} contacts: \
              {seconds:.3} s per picture on {} threads; batch of {batch}: {per_image:.3} s per \
-             picture; decoding one PNG: {read_seconds:.3} s",
+             picture; decoding one PNG: {read_seconds:.3} s{fitting}",
             (trial.bright.width * trial.bright.height) as f64 / 1e6,
             trial.bright.width,
             trial.bright.height,

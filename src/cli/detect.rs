@@ -193,15 +193,17 @@ impl DetectArgs {
             Some(path) => {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("{}: cannot read", path.display()))?;
-                let cal: Calibration = serde_json::from_str(&text)
+                let value: serde_json::Value = serde_json::from_str(&text)
                     .with_context(|| format!("{}: not a calibration file", path.display()))?;
-                if cal.model != calibration::MODEL {
+                let model = value.get("model").and_then(|m| m.as_str()).unwrap_or("");
+                if model != calibration::MODEL {
                     bail!(
-                        "{}: a calibration of another model (\"{}\"); run photonet calibrate again",
+                        "{}: a calibration of another model (\"{model}\"); run photonet calibrate again",
                         path.display(),
-                        cal.model
                     );
                 }
+                let cal: Calibration = serde_json::from_value(value)
+                    .with_context(|| format!("{}: not a calibration file", path.display()))?;
                 let finite = [cal.alpha, cal.beta, cal.intercept]
                     .iter()
                     .all(|v| v.is_finite());

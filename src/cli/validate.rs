@@ -132,7 +132,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         })
         .collect::<anyhow::Result<_>>()?;
     println!(
-        "{:>5} {:>5} {:>6} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>11} {:>11}",
+        "{:>5} {:>5} {:>6} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>11} {:>11}",
         "px/d",
         "q",
         "disks",
@@ -142,6 +142,8 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         "radius",
         "Spearman",
         "(G²)",
+        "fitted",
+        "c.fit",
         "c.rec",
         "c.prec",
         "f_p t/i",
@@ -150,7 +152,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     let mut failed = 0;
     for m in &results {
         println!(
-            "{:>5} {:>5} {:>6} {:>8.4} {:>9.4} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>7.3} {:>7.3} {:>5.2}/{:<5.2} {:>5.1}/{:<5.1}",
+            "{:>5} {:>5} {:>6} {:>8.4} {:>9.4} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>7.3} {:>7.3} {:>7.3} {:>5.2}/{:<5.2} {:>5.1}/{:<5.1}",
             m.case.px_per_d,
             m.case.size_ratio,
             m.true_disks,
@@ -160,6 +162,8 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
             m.radius_rms_px,
             m.spearman,
             m.spearman_g2,
+            m.spearman_fitted,
+            m.contact_spearman_fitted,
             m.contact_recall,
             m.contact_precision,
             m.fp[0],
