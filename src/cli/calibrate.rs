@@ -69,9 +69,10 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     };
     write(&c, &args.out)?;
     println!(
-        "r^{} Σ_c S_c^{} = {:.4e} · F + {:.4e} (S_c the G² of the pixels nearest contact c, r in px) for F in [{:.4}, {:.4}] ({} disks from {} images); Spearman {:.3}; {}",
+        "(r^{} Σ_c S_c^{})^{} = {:.4e} · F + {:.4e} (S_c the G² of the pixels nearest contact c, r in px) for F in [{:.4}, {:.4}] ({} disks from {} images); Spearman {:.3}; {}",
         c.beta,
         c.alpha,
+        c.gamma,
         c.slope,
         c.intercept,
         c.linear_range[0],
