@@ -154,6 +154,12 @@ pub fn analyse(
                     }
                 })
                 .collect();
+            let mut fits = fits;
+            for _ in 0..NEIGHBOUR_PASSES {
+                fits = refit_from_neighbours(
+                    stress, &detection, &points, settings, optics, &frame, fits,
+                );
+            }
             set_fitted_forces(&mut frame, &fits);
             fits
         }
@@ -167,6 +173,58 @@ pub fn analyse(
         contacts,
         frame,
     })
+}
+
+/// Rounds of [`refit_from_neighbours`].
+const NEIGHBOUR_PASSES: usize = 3;
+
+/// Refits every disk whose fit stayed poor (RMS residual above [`inversion::RETRY_RMS`]) from
+/// its neighbours' fitted loads on the contacts they share (its own for its wall contacts).
+fn refit_from_neighbours(
+    stress: &GreyImage,
+    detection: &Detection,
+    points: &[Vec<[f64; 2]>],
+    settings: &Settings,
+    optics: &Optics,
+    frame: &Frame,
+    fits: Vec<Option<DiskFit>>,
+) -> Vec<Option<DiskFit>> {
+    let mut starts: Vec<Vec<f64>> = fits
+        .iter()
+        .map(|f| f.as_ref().map_or(Vec::new(), |f| f.normal.clone()))
+        .collect();
+    let mut next = vec![0usize; fits.len()];
+    let c = &frame.contacts;
+    for (&i, &j) in c.i.iter().zip(&c.j) {
+        let (a, b) = (next[i], next[j]);
+        (next[i], next[j]) = (a + 1, b + 1);
+        if let (Some(fi), Some(fj)) = (&fits[i], &fits[j]) {
+            starts[i][a] = fj.normal[b];
+            starts[j][b] = fi.normal[a];
+        }
+    }
+    fits.into_par_iter()
+        .zip(&detection.disks)
+        .zip(points)
+        .zip(&starts)
+        .map(|(((fit, d), points), start)| {
+            let fit = fit?;
+            if fit.rms <= inversion::RETRY_RMS {
+                return Some(fit);
+            }
+            let c = d.circle;
+            let disk = (c.x, c.y, c.r);
+            Some(inversion::refit(
+                stress,
+                disk,
+                settings.margin_px,
+                points,
+                optics,
+                start,
+                fit,
+            ))
+        })
+        .collect()
 }
 
 /// Writes the fitted contact forces into `frame`: each disk's force is its total fitted normal

@@ -14,7 +14,8 @@
 //! Σ (I_model − I_image)² over the pixels within R − margin of the centre: Levenberg–Marquardt
 //! with the exact Jacobian from uniform starting loads. The sin² makes the fit multimodal, so a
 //! fit that stays poor is redone from a ladder of loads, each fitted first to the picture and
-//! model blurred further (coarser fringes, fewer false minima). Written here because no Rust
+//! model blurred further (coarser fringes, fewer false minima), and then ([`refit`]) from its
+//! neighbours' fits of the contacts they share. Written here because no Rust
 //! crate does photoelastic inversion, and these bounded 3–20 parameter problems need only
 //! nalgebra's Cholesky solve.
 
@@ -313,7 +314,7 @@ impl<'a> Model<'a> {
 const QUICK_STARTS: [f64; 2] = [0.15, 0.5];
 /// … and, when neither fits to within this root-mean-square residual (fraction of full scale,
 /// a few times the noise of a typical camera), …
-const RETRY_RMS: f64 = 0.04;
+pub const RETRY_RMS: f64 = 0.04;
 /// … from this ladder of loads, fitted first with an extra blur of [`SMOOTHING_PX`].
 const STARTS: [f64; 4] = [0.1, 0.3, 1.0, 3.0];
 /// The extra blur of the first, coarse fit, pixels.
@@ -425,6 +426,38 @@ pub fn fit_disk(
     })
 }
 
+/// Fits the disk again from the normal loads `start` (one per contact point), and keeps
+/// `previous` unless the new fit is better: where none of a disk's own starts found the right
+/// minimum, its neighbours' fits of the contacts it shares with them (Newton's third law) start
+/// it near it.
+pub fn refit(
+    image: &GreyImage,
+    (x, y, radius): (f64, f64, f64),
+    margin: f64,
+    points: &[[f64; 2]],
+    optics: &Optics,
+    start: &[f64],
+    previous: DiskFit,
+) -> DiskFit {
+    let Some(model) = Model::new(image, (x, y, radius), margin, points, optics, 0.0) else {
+        return previous;
+    };
+    let mut p: Vec<f64> = start.iter().flat_map(|&f| [f, 0.0]).collect();
+    p.push(previous.gain);
+    let (p, cost) = minimise(&model, p);
+    let rms = (cost / model.targets.len() as f64).sqrt();
+    if rms >= previous.rms {
+        return previous;
+    }
+    let contacts = model.contacts;
+    DiskFit {
+        normal: (0..contacts).map(|c| p[2 * c]).collect(),
+        tangential: (0..contacts).map(|c| p[2 * c + 1]).collect(),
+        gain: p[2 * contacts],
+        rms,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -460,10 +493,9 @@ mod tests {
         frame
     }
 
-    /// A noise-free rendered disk gives back the loads it was rendered with.
-    #[test]
-    fn recovers_the_wall_loads_of_a_rendered_disk() {
-        let (f, g) = (1.0, 0.4);
+    /// The squeezed disk rendered without noise: the picture, the disk (x, y, R) and its contact
+    /// points (left, right, and the truth frame's `bottom`, the picture's top, its y0 side).
+    fn rendered(f: f64, g: f64) -> (GreyImage, (f64, f64, f64), Vec<[f64; 2]>, Optics) {
         let frame = squeezed(f, g);
         let cam = Camera {
             px_per_d: 30.0,
@@ -482,10 +514,16 @@ mod tests {
         };
         let p = &r.truth.particles;
         let (x, y, radius) = (p.x[0], p.y[0], p.r[0]);
-        // Left, right, and the truth frame's `bottom` (the picture's top, y0 side).
-        let points = [[x - radius, y], [x + radius, y], [x, y - radius]];
-        let optics = Optics::of_camera(&cam);
-        let fit = fit_disk(&image, (x, y, radius), 1.0, &points, &optics).unwrap();
+        let points = vec![[x - radius, y], [x + radius, y], [x, y - radius]];
+        (image, (x, y, radius), points, Optics::of_camera(&cam))
+    }
+
+    /// A noise-free rendered disk gives back the loads it was rendered with.
+    #[test]
+    fn recovers_the_wall_loads_of_a_rendered_disk() {
+        let (f, g) = (1.0, 0.4);
+        let (image, disk, points, optics) = rendered(f, g);
+        let fit = fit_disk(&image, disk, 1.0, &points, &optics).unwrap();
         let expected = [f, f, g];
         for (got, want) in fit.normal.iter().zip(expected) {
             assert!((got - want).abs() < 0.03 * f, "{fit:?}");
@@ -494,5 +532,34 @@ mod tests {
         assert!((fit.gain - 1.0).abs() < 0.01, "{fit:?}");
         assert!(fit.rms < 2e-3, "{fit:?}");
         assert!((fit.total() - (2.0 * f + g)).abs() < 0.05 * f);
+    }
+
+    /// A refit from the right loads replaces a poor fit; one from no load keeps a good fit.
+    #[test]
+    fn a_refit_is_kept_only_when_it_fits_better() {
+        let (f, g) = (1.0, 0.4);
+        let (image, disk, points, optics) = rendered(f, g);
+        let poor = DiskFit {
+            normal: vec![3.0, 0.1, 0.0],
+            tangential: vec![0.0; 3],
+            gain: 1.0,
+            rms: 1.0,
+        };
+        let better = refit(&image, disk, 1.0, &points, &optics, &[0.9, 0.9, 0.5], poor);
+        assert!(better.rms < 2e-3, "{better:?}");
+        assert!(
+            (better.total() - (2.0 * f + g)).abs() < 0.05 * f,
+            "{better:?}"
+        );
+        let kept = refit(
+            &image,
+            disk,
+            1.0,
+            &points,
+            &optics,
+            &[0.0; 3],
+            better.clone(),
+        );
+        assert_eq!(kept, better);
     }
 }
