@@ -44,7 +44,7 @@ pub mod files {
 pub enum Source {
     /// A simulator snapshot: forces are exact.
     Sim,
-    /// An analysed photograph: forces are G²-based estimates.
+    /// An analysed photograph: forces are G²-based estimates, or fitted to the fringe patterns.
     Image,
 }
 
@@ -161,7 +161,8 @@ pub struct Particles {
     pub y: Vec<f64>,
     /// Radius.
     pub r: Vec<f64>,
-    /// The thresholded scalar: total normal force (simulator) or the G²-based measure (images), ≥ 0.
+    /// The thresholded scalar: total normal force (simulator, or fitted on images) or the
+    /// G²-based measure (images), ≥ 0.
     pub force: Vec<f64>,
     /// Optional columns (`g2`, `fx`, `fy`, `torque`, …).
     pub extra: Vec<Column>,
