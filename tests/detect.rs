@@ -418,9 +418,10 @@ fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
         .unzip();
     assert!(true_f.len() > p.len() * 3 / 4, "{} fitted", true_f.len());
     // One fringe at the centre of a disk carrying the mean force (the renderer's default) leaves
-    // the heaviest disks with several fringes and the fit more false minima: 0.94 measured.
+    // the heaviest disks with several fringes and the fit more false minima; the neighbours'
+    // refits find them (0.985 measured, 0.94 without).
     let disks = photonet::stress::calibration::spearman(&true_f, &fit_f);
-    assert!(disks > 0.9, "disk forces rank at {disks}");
+    assert!(disks > 0.95, "disk forces rank at {disks}");
     // Contact forces: the fitted fn of each true contact found, against the true fn.
     let true_fn: std::collections::HashMap<(usize, usize), f64> = truth
         .contacts
