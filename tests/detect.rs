@@ -423,14 +423,7 @@ fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
     let disks = photonet::stress::calibration::spearman(&true_f, &fit_f);
     assert!(disks > 0.95, "disk forces rank at {disks}");
     // Contact forces: the fitted fn of each true contact found, against the true fn.
-    let true_fn: std::collections::HashMap<(usize, usize), f64> = truth
-        .contacts
-        .i
-        .iter()
-        .zip(&truth.contacts.j)
-        .zip(&truth.contacts.normal)
-        .map(|((&i, &j), &f)| ((i.min(j), i.max(j)), f))
-        .collect();
+    let true_fn = validate::normal_forces(&truth);
     let c = &found.contacts;
     let (a, b): (Vec<f64>, Vec<f64>) = (0..c.len())
         .filter_map(|k| {

@@ -302,6 +302,16 @@ fn percolation_summary(frame: &Frame) -> anyhow::Result<[f64; 3]> {
     Ok([fp, s_max, levels.value(k_max)])
 }
 
+/// The normal force of every contact of `frame`, by its pair of particles (smaller index first).
+pub fn normal_forces(frame: &Frame) -> std::collections::HashMap<(usize, usize), f64> {
+    let c = &frame.contacts;
+    c.i.iter()
+        .zip(&c.j)
+        .zip(&c.normal)
+        .map(|((&i, &j), &f)| ((i.min(j), i.max(j)), f))
+        .collect()
+}
+
 /// Runs one case; with `keep`, the measured packing's images and frames are written there.
 pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
     // Calibration on a first packing, with the true positions' matches.
@@ -417,14 +427,7 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         .collect();
     let hits = found.intersection(&true_set).count();
     // Fitted normal forces of the contacts found that are true, against the true ones.
-    let true_fn: std::collections::HashMap<(usize, usize), f64> = truth
-        .contacts
-        .i
-        .iter()
-        .zip(&truth.contacts.j)
-        .zip(&truth.contacts.normal)
-        .map(|((&i, &j), &f)| ((i.min(j), i.max(j)), f))
-        .collect();
+    let true_fn = normal_forces(&truth);
     let fc = &fitted.frame.contacts;
     let (cf_true, cf_fit): (Vec<f64>, Vec<f64>) =
         fc.i.iter()

@@ -111,6 +111,17 @@ pub struct DiskFit {
 }
 
 impl DiskFit {
+    /// The fit of parameters p = (f_n,1, f_t,1, …, f_n,C, f_t,C, g) with residual `rms`.
+    fn new(p: &[f64], rms: f64) -> DiskFit {
+        let contacts = p.len() / 2;
+        DiskFit {
+            normal: (0..contacts).map(|c| p[2 * c]).collect(),
+            tangential: (0..contacts).map(|c| p[2 * c + 1]).collect(),
+            gain: p[2 * contacts],
+            rms,
+        }
+    }
+
     /// The disk's total normal force Σ_c f_n,c (the simulator's per-particle `force`).
     pub fn total(&self) -> f64 {
         self.normal.iter().sum()
@@ -418,12 +429,7 @@ pub fn fit_disk(
             (p, cost) = (q, c);
         }
     }
-    Some(DiskFit {
-        normal: (0..contacts).map(|c| p[2 * c]).collect(),
-        tangential: (0..contacts).map(|c| p[2 * c + 1]).collect(),
-        gain: p[2 * contacts],
-        rms: (cost / model.targets.len() as f64).sqrt(),
-    })
+    Some(DiskFit::new(&p, (cost / targets).sqrt()))
 }
 
 /// Fits the disk again from the normal loads `start` (one per contact point), and keeps
@@ -449,13 +455,7 @@ pub fn refit(
     if rms >= previous.rms {
         return previous;
     }
-    let contacts = model.contacts;
-    DiskFit {
-        normal: (0..contacts).map(|c| p[2 * c]).collect(),
-        tangential: (0..contacts).map(|c| p[2 * c + 1]).collect(),
-        gain: p[2 * contacts],
-        rms,
-    }
+    DiskFit::new(&p, rms)
 }
 
 #[cfg(test)]
