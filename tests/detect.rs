@@ -104,6 +104,17 @@ fn rendered(root: &Path) -> std::path::PathBuf {
     rendered.join("L12/r000/rho0.860")
 }
 
+/// `out` failed with a message naming `file` and `problem`, and nothing was written to `dir`.
+fn assert_refused(out: &std::process::Output, file: &str, problem: &str, dir: &Path) {
+    let stderr = util::text(out).1;
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains(file) && stderr.contains(problem),
+        "{stderr}"
+    );
+    assert!(!dir.exists(), "nothing written");
+}
+
 fn frame_particles(dir: &Path) -> usize {
     photonet::frame::Frame::read(dir).unwrap().particles.len()
 }
@@ -369,13 +380,7 @@ fn the_packing_region_edge_flags_calibration_and_contact_rules_do_what_they_say(
         "--out",
         refused.to_str().unwrap(),
     ]);
-    let stderr = util::text(&out).1;
-    assert!(!out.status.success());
-    assert!(
-        stderr.contains("old_calibration.json") && stderr.contains("another model"),
-        "{stderr}"
-    );
-    assert!(!refused.exists(), "nothing written");
+    assert_refused(&out, "old_calibration.json", "another model", &refused);
 }
 
 #[test]
@@ -448,13 +453,7 @@ fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
     std::fs::write(&bad, optics.to_string()).unwrap();
     let refused = tmp.path().join("refused");
     let out = detect(&bad, &refused);
-    let stderr = util::text(&out).1;
-    assert!(!out.status.success());
-    assert!(
-        stderr.contains("bad_optics.json") && stderr.contains("fringe_value_px"),
-        "{stderr}"
-    );
-    assert!(!refused.exists(), "nothing written");
+    assert_refused(&out, "bad_optics.json", "fringe_value_px", &refused);
 }
 
 #[test]

@@ -17,7 +17,7 @@ pub mod refine;
 pub mod validate;
 
 use crate::frame::{Column, Contacts, Domain, Frame, FrameMeta, Source, Units, WallContacts};
-use crate::stress::calibration::{self, Calibration};
+use crate::stress::calibration::Calibration;
 use crate::stress::g2::GreyImage;
 use crate::stress::inversion::{self, DiskFit, Optics};
 use crate::stress::shares::{self, Shares};
@@ -131,38 +131,7 @@ pub fn analyse(
         .collect();
     let g2 = set_forces(&mut frame, &shares, settings.calibration.as_ref());
     let fits = match &settings.optics {
-        Some(optics) => {
-            let fits: Vec<Option<DiskFit>> = detection
-                .disks
-                .par_iter()
-                .zip(&points)
-                .map(|(d, points)| {
-                    let c = d.circle;
-                    let fit = || {
-                        inversion::fit_disk(
-                            stress,
-                            (c.x, c.y, c.r),
-                            settings.margin_px,
-                            points,
-                            optics,
-                        )
-                    };
-                    if d.edge {
-                        None
-                    } else {
-                        fit()
-                    }
-                })
-                .collect();
-            let mut fits = fits;
-            for _ in 0..NEIGHBOUR_PASSES {
-                fits = refit_from_neighbours(
-                    stress, &detection, &points, settings, optics, &frame, fits,
-                );
-            }
-            set_fitted_forces(&mut frame, &fits);
-            fits
-        }
+        Some(optics) => fit_forces(stress, &detection, &mut frame, settings.margin_px, optics),
         None => Vec::new(),
     };
     Ok(Analysed {
@@ -178,13 +147,43 @@ pub fn analyse(
 /// Rounds of [`refit_from_neighbours`].
 const NEIGHBOUR_PASSES: usize = 3;
 
+/// Fits every disk's contact forces on the stress picture (none for disks cut by the picture's
+/// edge) and writes them into `frame` ([`set_fitted_forces`]); `frame` is the detection's,
+/// with its contacts and wall contacts.
+pub fn fit_forces(
+    stress: &GreyImage,
+    detection: &Detection,
+    frame: &mut Frame,
+    margin_px: f64,
+    optics: &Optics,
+) -> Vec<Option<DiskFit>> {
+    let points = shares::contact_points(frame);
+    let mut fits: Vec<Option<DiskFit>> = detection
+        .disks
+        .par_iter()
+        .zip(&points)
+        .map(|(d, points)| {
+            let c = d.circle;
+            let disk = (c.x, c.y, c.r);
+            (!d.edge)
+                .then(|| inversion::fit_disk(stress, disk, margin_px, points, optics))
+                .flatten()
+        })
+        .collect();
+    for _ in 0..NEIGHBOUR_PASSES {
+        fits = refit_from_neighbours(stress, detection, &points, margin_px, optics, frame, fits);
+    }
+    set_fitted_forces(frame, &fits);
+    fits
+}
+
 /// Refits every disk whose fit stayed poor (RMS residual above [`inversion::RETRY_RMS`]) from
 /// its neighbours' fitted loads on the contacts they share (its own for its wall contacts).
 fn refit_from_neighbours(
     stress: &GreyImage,
     detection: &Detection,
     points: &[Vec<[f64; 2]>],
-    settings: &Settings,
+    margin_px: f64,
     optics: &Optics,
     frame: &Frame,
     fits: Vec<Option<DiskFit>>,
@@ -193,11 +192,8 @@ fn refit_from_neighbours(
         .iter()
         .map(|f| f.as_ref().map_or(Vec::new(), |f| f.normal.clone()))
         .collect();
-    let mut next = vec![0usize; fits.len()];
     let c = &frame.contacts;
-    for (&i, &j) in c.i.iter().zip(&c.j) {
-        let (a, b) = (next[i], next[j]);
-        (next[i], next[j]) = (a + 1, b + 1);
+    for ((&i, &j), &[a, b]) in c.i.iter().zip(&c.j).zip(&shares::slots(frame).0) {
         if let (Some(fi), Some(fj)) = (&fits[i], &fits[j]) {
             starts[i][a] = fj.normal[b];
             starts[j][b] = fi.normal[a];
@@ -215,13 +211,7 @@ fn refit_from_neighbours(
             let c = d.circle;
             let disk = (c.x, c.y, c.r);
             Some(inversion::refit(
-                stress,
-                disk,
-                settings.margin_px,
-                points,
-                optics,
-                start,
-                fit,
+                stress, disk, margin_px, points, optics, start, fit,
             ))
         })
         .collect()
@@ -291,19 +281,18 @@ fn set_forces(frame: &mut Frame, shares: &[Shares], calibration: Option<&Calibra
     p.extra.insert(0, column("g2", g2.clone()));
     match calibration {
         Some(cal) => {
-            let (forces, beyond): (Vec<f64>, Vec<f64>) = shares
+            let measures: Vec<f64> = shares
                 .iter()
                 .zip(&p.r)
-                .map(|(s, &r)| {
-                    let (f, beyond) = cal.force(&s.sums, r);
+                .map(|(s, &r)| cal.measure(&s.sums, r))
+                .collect();
+            let (forces, beyond): (Vec<f64>, Vec<f64>) = measures
+                .iter()
+                .map(|&y| {
+                    let (f, beyond) = cal.force_of(y);
                     (f, f64::from(beyond))
                 })
                 .unzip();
-            let measures = shares
-                .iter()
-                .zip(&p.r)
-                .map(|(s, &r)| calibration::measure(&s.sums, r, cal.alpha, cal.beta, cal.gamma))
-                .collect();
             p.force = forces;
             p.extra.push(column("measure", measures));
             p.extra.push(column("saturated", beyond));

@@ -345,14 +345,16 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
     if let Some(dir) = keep {
         trial.write(dir)?;
     }
-    // The same pictures with the contact forces fitted under the camera's optics.
+    // The same detection with the contact forces fitted under the camera's optics.
     let optics = Optics::of_camera(&camera(case, &test)?);
-    let fitted = analyse(
-        &trial.bright,
+    let mut fitted_frame = trial.analysed.frame.clone();
+    let fits = super::fit_forces(
         &trial.polar,
-        &settings(case, None, Some(optics)),
-        Default::default(),
-    )?;
+        &trial.analysed.detection,
+        &mut fitted_frame,
+        settings(case, None, None).margin_px,
+        &optics,
+    );
     let Trial {
         truth, analysed, ..
     } = trial;
@@ -388,7 +390,7 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         .enumerate()
         .filter_map(|(d, m)| {
             let k = (*m)?;
-            fitted.fits[d].as_ref().map(|fit| (p.force[k], fit.total()))
+            fits[d].as_ref().map(|fit| (p.force[k], fit.total()))
         })
         .unzip();
     let (fa, ga): (Vec<f64>, Vec<f64>) = matches
@@ -428,21 +430,21 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
     let hits = found.intersection(&true_set).count();
     // Fitted normal forces of the contacts found that are true, against the true ones.
     let true_fn = normal_forces(&truth);
-    let fc = &fitted.frame.contacts;
+    let fc = &fitted_frame.contacts;
     let (cf_true, cf_fit): (Vec<f64>, Vec<f64>) =
         fc.i.iter()
             .zip(&fc.j)
             .zip(&fc.normal)
             .filter_map(|((&i, &j), &f)| {
                 let (a, b) = (to_truth(i)?, to_truth(j)?);
-                let both = fitted.fits[i].is_some() && fitted.fits[j].is_some();
+                let both = fits[i].is_some() && fits[j].is_some();
                 both.then(|| true_fn.get(&(a.min(b), a.max(b))).map(|&t| (t, f)))
                     .flatten()
             })
             .unzip();
     let [fp_t, s_t, f_t] = percolation_summary(&truth)?;
     let [fp_i, s_i, f_i] = percolation_summary(&analysed.frame)?;
-    let [fp_fit, ..] = percolation_summary(&fitted.frame)?;
+    let [fp_fit, ..] = percolation_summary(&fitted_frame)?;
     let ratio = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
     Ok(Metrics {
         case: *case,

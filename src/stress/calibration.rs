@@ -104,7 +104,16 @@ impl Calibration {
     /// The force of a disk of radius `radius_px` with these contact shares, extrapolated beyond
     /// the linear range, with whether it lies beyond saturation.
     pub fn force(&self, shares: &[f64], radius_px: f64) -> (f64, bool) {
-        let y = measure(shares, radius_px, self.alpha, self.beta, self.gamma);
+        self.force_of(self.measure(shares, radius_px))
+    }
+
+    /// This calibration's [`measure`] of a disk.
+    pub fn measure(&self, shares: &[f64], radius_px: f64) -> f64 {
+        measure(shares, radius_px, self.alpha, self.beta, self.gamma)
+    }
+
+    /// The force of a disk with measure `y`, with whether it lies beyond saturation.
+    pub fn force_of(&self, y: f64) -> (f64, bool) {
         let f = ((y - self.intercept) / self.slope).max(0.0);
         let beyond = self.saturation.is_some_and(|limit| f > limit);
         (f, beyond)

@@ -47,19 +47,14 @@ pub fn contact_points(frame: &Frame) -> Vec<Vec<[f64; 2]>> {
     points
 }
 
-/// Values listed per particle in the order of [`contact_points`] (`per_particle[k][c]` for its
-/// c-th contact point), regrouped per contact: for each contact (i, j) of `frame` the pair
-/// (i's value, j's value), and for each wall contact its particle's value (`None` where a
-/// particle's list is short).
-pub fn by_contact<T: Copy>(
-    frame: &Frame,
-    per_particle: &[&[T]],
-) -> (Vec<[Option<T>; 2]>, Vec<Option<T>>) {
+/// Where each contact of `frame` sits in its particles' lists of [`contact_points`]: for each
+/// contact (i, j) the pair (its index in i's list, its index in j's list), and for each wall
+/// contact its index in its particle's list.
+pub fn slots(frame: &Frame) -> (Vec<[usize; 2]>, Vec<usize>) {
     let mut next = vec![0usize; frame.particles.len()];
     let mut take = |k: usize| {
-        let v = per_particle[k].get(next[k]).copied();
         next[k] += 1;
-        v
+        next[k] - 1
     };
     let c = &frame.contacts;
     let pairs =
@@ -72,6 +67,33 @@ pub fn by_contact<T: Copy>(
         .iter()
         .flat_map(|w| w.particle.iter())
         .map(|&k| take(k))
+        .collect();
+    (pairs, walls)
+}
+
+/// Values listed per particle in the order of [`contact_points`] (`per_particle[k][c]` for its
+/// c-th contact point), regrouped per contact: for each contact (i, j) of `frame` the pair
+/// (i's value, j's value), and for each wall contact its particle's value (`None` where a
+/// particle's list is short).
+pub fn by_contact<T: Copy>(
+    frame: &Frame,
+    per_particle: &[&[T]],
+) -> (Vec<[Option<T>; 2]>, Vec<Option<T>>) {
+    let (pair_slots, wall_slots) = slots(frame);
+    let c = &frame.contacts;
+    let get = |k: usize, slot: usize| per_particle[k].get(slot).copied();
+    let pairs =
+        c.i.iter()
+            .zip(&c.j)
+            .zip(&pair_slots)
+            .map(|((&i, &j), &[a, b])| [get(i, a), get(j, b)])
+            .collect();
+    let walls = frame
+        .walls
+        .iter()
+        .flat_map(|w| w.particle.iter())
+        .zip(&wall_slots)
+        .map(|(&k, &slot)| get(k, slot))
         .collect();
     (pairs, walls)
 }
