@@ -8,7 +8,7 @@ fn main() -> ExitCode {
     match photonet::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", photonet::cli::error_text(&e));
             ExitCode::FAILURE
         }
     }

@@ -237,6 +237,14 @@ impl Params {
         }
     }
 
+    /// Bytes a run of these parameters allocates: about 1 KiB per disk (its Gear state, forces,
+    /// Verlet pairs with their springs, and the frame written from it; 0.5 KiB measured at
+    /// L = 300).
+    pub fn memory_bytes(&self) -> f64 {
+        let l = self.l as f64;
+        1024.0 * (self.rho_start * l * l / (PI / 4.0 * self.mean_d2()) + 4.0 * l)
+    }
+
     /// Number of mobile disks, N_p = round(ρ_start L² / (π ⟨d²⟩ / 4)) (the paper's N_p ≈ 2000 at L = 50).
     pub fn particle_count(&self) -> usize {
         let l = self.l as f64;

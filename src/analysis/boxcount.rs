@@ -43,6 +43,14 @@ pub struct BoxCount {
     pub dimension: f64,
 }
 
+/// Bytes of the coverage raster of `net` ([`box_count`]): a flag and a 4-byte running sum per
+/// pixel, at `px_per_diameter` pixels per mean diameter over the whole domain.
+pub fn raster_bytes(net: &Network, params: &BoxCountParams) -> f64 {
+    let h = net.mean_diameter() / params.px_per_diameter;
+    let d = net.domain;
+    5.0 * (d.width() / h + 1.0) * (d.height() / h + 1.0)
+}
+
 /// Box-counts the area covered by the disks of particles `members` of `net`.
 pub fn box_count(net: &Network, members: &[usize], params: &BoxCountParams) -> Option<BoxCount> {
     if members.is_empty() {

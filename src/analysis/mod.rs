@@ -46,6 +46,34 @@ pub enum AnalysisError {
     /// Nothing to analyse.
     #[error("no systems to analyse")]
     NoSystems,
+    /// A system's rasters would not fit in memory.
+    #[error(transparent)]
+    TooLarge(#[from] photonet_sim::memory::TooLarge),
+}
+
+/// Refuses systems whose box-counting raster or structure cell list (one per worker thread at a
+/// time) would not fit in memory: a frame whose domain is vast against its disks.
+fn check_memory(groups: &[SizeGroup], options: &AnalysisOptions) -> Result<(), AnalysisError> {
+    let threads = rayon::current_num_threads() as f64;
+    for group in groups {
+        for net in &group.systems {
+            let raster = boxcount::raster_bytes(net, &options.boxcount);
+            let cells = structure::cell_list_bytes(net, &options.structure);
+            photonet_sim::memory::check(
+                || {
+                    format!(
+                        "a system of size {} ({:.3e} × {:.3e} mean diameters, {} disks)",
+                        group.label,
+                        net.domain.width() / net.mean_diameter(),
+                        net.domain.height() / net.mean_diameter(),
+                        net.len()
+                    )
+                },
+                threads * raster.max(cells),
+            )?;
+        }
+    }
+    Ok(())
 }
 
 /// Every setting of the analysis.
@@ -203,6 +231,7 @@ pub fn analyze(
     if groups.is_empty() {
         return Err(AnalysisError::NoSystems);
     }
+    check_memory(&groups, options)?;
     let mean_contacts = |g: &SizeGroup| {
         g.systems.iter().map(|s| s.contacts()).sum::<usize>() as f64 / g.systems.len() as f64
     };

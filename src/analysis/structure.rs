@@ -154,6 +154,14 @@ impl StructureSums {
     }
 }
 
+/// Bytes of the cell list of [`for_pairs_within`] for `net`: an empty `Vec` (24 bytes) per
+/// cell of side r_max over the domain, plus the particles' indices.
+pub fn cell_list_bytes(net: &Network, params: &StructureParams) -> f64 {
+    let r_max = params.r_max * net.mean_diameter();
+    let d = net.domain;
+    24.0 * (d.width() / r_max + 2.0) * (d.height() / r_max + 2.0) + 8.0 * net.len() as f64
+}
+
 /// Calls `visit(i, j, r_ij)` for every pair i < j closer than `r_max`, through a cell list.
 fn for_pairs_within(net: &Network, r_max: f64, mut visit: impl FnMut(usize, usize, f64)) {
     let dom = net.domain;

@@ -109,9 +109,9 @@ impl AnalyzeArgs {
     }
 }
 
-/// Every frame directory at or below `root`, sorted.
-pub fn find_frames(root: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    super::discover::find_marked(root, files::META, "frames")
+/// Every frame directory at or below the `roots`, sorted, each once.
+pub fn find_frames(roots: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+    super::discover::find_marked(roots, files::META, "frames")
 }
 
 /// Reads all frames, naming the first that fails.
@@ -154,6 +154,53 @@ fn check_one_rho(frames: &[Frame], paths: &[PathBuf]) -> anyhow::Result<()> {
                  {hi:.4}); choose one with --rho",
                 paths[a].display(),
                 paths[b].display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// `system` keys that may differ between realizations of one system: where the compression
+/// stopped (a run to ρ = 0.90 passes ρ = 0.86 exactly as a run to 0.86 does).
+const RUN_ONLY_KEYS: [&str; 1] = ["rho_end"];
+
+/// Frames grouped into one size (one `system.L`, or all frames with `--subdomains`) must share
+/// every system parameter: realizations of different systems must not be averaged.
+fn check_one_system(frames: &[Frame], paths: &[PathBuf], by_size: bool) -> anyhow::Result<()> {
+    let mut first: BTreeMap<String, usize> = BTreeMap::new();
+    for (k, f) in frames.iter().enumerate() {
+        let key = if by_size {
+            format!("{:?}", f.meta.system_size())
+        } else {
+            String::new()
+        };
+        let a = *first.entry(key).or_insert(k);
+        let (sa, sb) = (&frames[a].meta.system, &f.meta.system);
+        let differing: Vec<String> = sa
+            .keys()
+            .chain(sb.keys())
+            .filter(|key| !RUN_ONLY_KEYS.contains(&key.as_str()))
+            .filter(|key| sa.get(*key) != sb.get(*key))
+            .map(|key| {
+                let show = |v: Option<&serde_json::Value>| {
+                    v.map_or("absent".to_string(), |v| v.to_string())
+                };
+                format!(
+                    "{key} = {} against {}",
+                    show(sa.get(key)),
+                    show(sb.get(key))
+                )
+            })
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        if !differing.is_empty() {
+            bail!(
+                "{} and {} are frames of different systems ({}) grouped into one size; analyse \
+                 them separately",
+                paths[a].display(),
+                paths[k].display(),
+                differing.join(", ")
             );
         }
     }
@@ -220,10 +267,8 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
 /// the figures drawn.
 pub fn run_quiet(args: &AnalyzeArgs) -> anyhow::Result<(Report, PathBuf, Vec<String>)> {
     let options = args.options()?;
-    let mut paths = Vec::new();
-    for root in &args.frames {
-        paths.extend(find_frames(root)?);
-    }
+    let out = OutputDir::new(&args.out, &args.frames, "analyze")?;
+    let mut paths = find_frames(&args.frames)?;
     let mut frames = read_frames(&paths)?;
     if let Some(rho) = args.rho {
         let (kept_paths, kept_frames): (Vec<PathBuf>, Vec<Frame>) = paths
@@ -237,13 +282,13 @@ pub fn run_quiet(args: &AnalyzeArgs) -> anyhow::Result<(Report, PathBuf, Vec<Str
         (paths, frames) = (kept_paths, kept_frames);
     }
     check_one_rho(&frames, &paths)?;
+    check_one_system(&frames, &paths, args.subdomains.is_empty())?;
     let groups = groups(&frames, &paths, args, options.side_tol)?;
     let systems: usize = groups.iter().map(|g| g.systems.len()).sum();
     let bar = progress::bar(systems, "sweeping");
     let report = analysis::analyze(groups, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
 
-    let out = OutputDir::new(&args.out)?;
     let inputs = serde_json::json!({
         "frames": paths.len(),
         "roots": args.frames.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),

@@ -47,14 +47,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     if !(args.margin_px >= 0.0 && args.margin_px.is_finite()) {
         bail!("--margin-px must be a number ≥ 0, got {}", args.margin_px);
     }
-    let mut dirs = Vec::new();
-    for root in &args.rendered {
-        dirs.extend(super::discover::find_marked(
-            root,
-            "render.json",
-            "rendered images",
-        )?);
-    }
+    let dirs = super::discover::find_marked(&args.rendered, "render.json", "rendered images")?;
     let per_dir: Vec<Vec<DiskSample>> = dirs
         .par_iter()
         .map(|d| samples(d, args.margin_px).with_context(|| d.display().to_string()))

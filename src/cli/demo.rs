@@ -63,7 +63,7 @@ fn analyze_args(frames: PathBuf, out: PathBuf, rho: Option<f64>) -> AnalyzeArgs 
 
 /// Simulates a small reference ensemble and analyses it at ρ = 0.86.
 fn simulated(args: &DemoArgs, sizes: Vec<usize>, realizations: usize) -> anyhow::Result<()> {
-    let out = OutputDir::new(&args.out)?;
+    let out = OutputDir::new(&args.out, &[], "demo")?;
     let frames_dir = out.path().join("frames");
     let rho = 0.86;
     simulate::run(&SimulateArgs {
@@ -122,7 +122,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     if args.simulated {
         return simulated(args, sizes, realizations);
     }
-    let out = OutputDir::new(&args.out)?;
+    let out = OutputDir::new(&args.out, &[], "demo")?;
     let frames_dir = out.path().join("frames");
     let jobs: Vec<(usize, usize)> = sizes
         .iter()

@@ -11,6 +11,7 @@ use crate::stress::calibration::{self, Calibration};
 use crate::stress::inversion::Optics;
 use anyhow::{bail, Context};
 use clap::Args;
+use photonet_sim::output;
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -297,8 +298,9 @@ fn bright_path(polar: &Path, pattern: &str) -> PathBuf {
 }
 
 /// The output folder of each picture: its stem, below the folders that set it apart from the
-/// others (nothing when all share one folder).
-fn output_names(pictures: &[PathBuf]) -> Vec<PathBuf> {
+/// others (nothing when all share one folder); pictures that would share a folder (`a.png` and
+/// `a.tif`) keep their extension in it (`a_png`, `a_tif`). Two pictures never share a folder.
+fn output_names(pictures: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
     let parents: Vec<Vec<_>> = pictures
         .iter()
         .map(|p| {
@@ -307,22 +309,46 @@ fn output_names(pictures: &[PathBuf]) -> Vec<PathBuf> {
                 .unwrap_or_default()
         })
         .collect();
-    let common = (0..)
-        .take_while(|&k| {
-            parents
-                .iter()
-                .all(|p| p.get(k).is_some() && p.get(k) == parents[0].get(k))
-        })
+    let shortest = parents.iter().map(Vec::len).min().unwrap_or(0);
+    let common = (0..shortest)
+        .take_while(|&k| parents.iter().all(|p| p[k] == parents[0][k]))
         .count();
-    pictures
-        .iter()
-        .zip(&parents)
-        .map(|(p, parent)| {
-            let mut name: PathBuf = parent[common..].iter().collect();
-            name.push(p.file_stem().unwrap_or_default());
-            name
+    let name = |k: usize, with_extension: bool| {
+        let p = &pictures[k];
+        let mut name: PathBuf = parents[k][common..].iter().collect();
+        let mut leaf = p.file_stem().unwrap_or_default().to_os_string();
+        if with_extension {
+            if let Some(ext) = p.extension() {
+                leaf.push("_");
+                leaf.push(ext);
+            }
+        }
+        name.push(leaf);
+        name
+    };
+    let stems: Vec<PathBuf> = (0..pictures.len()).map(|k| name(k, false)).collect();
+    let names: Vec<PathBuf> = (0..pictures.len())
+        .map(|k| {
+            let shared = stems.iter().filter(|s| **s == stems[k]).count() > 1;
+            name(k, shared)
         })
-        .collect()
+        .collect();
+    for (k, n) in names.iter().enumerate() {
+        if let Some(j) = names[..k].iter().position(|m| m == n) {
+            bail!(
+                "{} and {} would both be written to {}: rename one of them",
+                pictures[j].display(),
+                pictures[k].display(),
+                n.display()
+            );
+        }
+    }
+    Ok(names)
+}
+
+/// Whether two paths name one file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    a == b || matches!((output::resolve(a), output::resolve(b)), (Ok(x), Ok(y)) if x == y)
 }
 
 /// Analyses one picture and writes its frame folder.
@@ -332,6 +358,7 @@ fn process(
     target: &Path,
     args: &DetectArgs,
     settings: &Settings,
+    inputs: &[PathBuf],
 ) -> anyhow::Result<(usize, usize)> {
     let polar_image = input::read(polar)?;
     let stress = input::channel(&polar_image, args.stress_channel.unwrap_or(args.channel));
@@ -385,7 +412,7 @@ fn process(
     );
     let analysed = detect::analyse(&detect_on, &stress, settings, describe)
         .with_context(|| polar.display().to_string())?;
-    let out = OutputDir::new(target)?;
+    let out = OutputDir::new(target, inputs, "detect")?;
     analysed
         .frame
         .write(&out.path().join("frame"))
@@ -432,32 +459,60 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
     let settings = args.settings()?;
     let mut failures: Vec<String> = Vec::new();
     let mut pictures: Vec<PathBuf> = Vec::new();
+    // The same file named twice (`a.png ./a.png`) is one picture.
+    let mut seen = std::collections::HashSet::new();
     for arg in &args.images {
         match expand(arg) {
-            Ok(found) => pictures.extend(found),
-            Err(e) => failures.push(format!("{e:#}")),
+            Ok(found) => {
+                for p in found {
+                    if seen.insert(output::resolve(&p)?) {
+                        pictures.push(p);
+                    }
+                }
+            }
+            Err(e) => failures.push(super::error_text(&e)),
         }
     }
     pictures.sort();
-    pictures.dedup();
     // A picture that is another's bright-field partner is not a polarized picture of its own.
     let partners: Vec<Option<PathBuf>> = pictures
         .iter()
         .map(|p| args.bright.as_ref().map(|pat| bright_path(p, pat)))
         .collect();
-    let polar: Vec<(PathBuf, Option<PathBuf>)> = pictures
+    let mut polar: Vec<(PathBuf, Option<PathBuf>)> = Vec::new();
+    for (p, b) in pictures.iter().zip(&partners) {
+        if b.as_ref().is_some_and(|b| same_file(b, p)) {
+            failures.push(format!(
+                "{}: --bright {} names the picture itself",
+                p.display(),
+                args.bright.as_deref().unwrap_or_default()
+            ));
+        } else if !partners.iter().flatten().any(|b| same_file(b, p)) {
+            polar.push((p.clone(), b.clone().filter(|b| b.is_file())));
+        }
+    }
+    if polar.is_empty() {
+        bail!("no picture to analyse: {}", failures.join("; "));
+    }
+    let inputs: Vec<PathBuf> = polar
         .iter()
-        .zip(&partners)
-        .filter(|(p, _)| !partners.iter().any(|b| b.as_ref() == Some(*p)))
-        .map(|(p, b)| (p.clone(), b.clone().filter(|b| b.is_file())))
+        .flat_map(|(p, b)| std::iter::once(p.clone()).chain(b.clone()))
         .collect();
-    let names = output_names(&polar.iter().map(|p| p.0.clone()).collect::<Vec<_>>());
+    output::check_apart(&args.out, &inputs)?;
+    let names = output_names(&polar.iter().map(|p| p.0.clone()).collect::<Vec<_>>())?;
     let bar = progress::bar(polar.len(), "images");
     let results: Vec<anyhow::Result<(usize, usize)>> = polar
         .par_iter()
         .zip(&names)
         .map(|((p, b), name)| {
-            let r = process(p, b.as_deref(), &args.out.join(name), args, &settings);
+            let r = process(
+                p,
+                b.as_deref(),
+                &args.out.join(name),
+                args,
+                &settings,
+                &inputs,
+            );
             bar.inc(1);
             r
         })
@@ -476,7 +531,7 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
                     p.display()
                 );
             }
-            Err(e) => failures.push(format!("{e:#}")),
+            Err(e) => failures.push(super::error_text(&e)),
         }
     }
     println!("wrote {written} frames under {}", args.out.display());

@@ -47,6 +47,24 @@ pub enum Command {
     Bench(bench::BenchArgs),
 }
 
+/// An error and its causes as one sentence: `a: b: c`, leaving out a cause whose text an
+/// earlier part already says (an I/O error that its context quotes) and a context that the next
+/// cause repeats at its start (`L = 0` before `L = 0: must be at least 4`).
+pub fn error_text(error: &anyhow::Error) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if parts.iter().any(|p| p.contains(&text)) {
+            continue;
+        }
+        match parts.last_mut() {
+            Some(last) if text.starts_with(last.as_str()) => *last = text,
+            _ => parts.push(text),
+        }
+    }
+    parts.join(": ")
+}
+
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {

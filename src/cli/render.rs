@@ -1,11 +1,13 @@
 //! `photonet render FRAME... --out DIR`: synthetic photoelastic and bright-field images of frames.
 
 use super::analyze::find_frames;
+use super::output::OutputDir;
 use super::progress;
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use image::{ImageBuffer, Luma, Rgb};
 use photonet_sim::frame::Frame;
+use photonet_sim::memory;
 use photonet_sim::render::camera::{self, Camera, Polariscope, Rendered};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -180,7 +182,8 @@ fn save_color(path: &Path, r: &Rendered, bits: u8) -> anyhow::Result<()> {
     result.with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Renders one frame into `target` (replaced whole, written in a temporary folder first).
+/// Renders one frame into `target` (replaced whole, written in a temporary folder first; a
+/// folder that photonet did not write is refused).
 pub fn render_one(
     frame: &Frame,
     source: &Path,
@@ -188,14 +191,8 @@ pub fn render_one(
     seed: u64,
     target: &Path,
 ) -> anyhow::Result<()> {
+    let tmp = OutputDir::new(target, &[source.to_path_buf()], "render")?;
     let image = camera::render(frame, cam, seed);
-    let parent = target.parent().unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent)
-        .with_context(|| format!("cannot create {}", parent.display()))?;
-    let tmp = tempfile::Builder::new()
-        .prefix(".render-")
-        .tempdir_in(parent)
-        .with_context(|| format!("cannot write in {}", parent.display()))?;
     save_grey(
         &tmp.path().join("polar.png"),
         &image.polar,
@@ -241,29 +238,38 @@ pub fn render_one(
         serde_json::to_string_pretty(&optics)? + "\n",
     )
     .context("cannot write optics.json")?;
-    if target.exists() {
-        std::fs::remove_dir_all(target)
-            .with_context(|| format!("cannot replace {}", target.display()))?;
-    }
-    std::fs::rename(tmp.keep(), target)
-        .with_context(|| format!("cannot write {}", target.display()))?;
+    tmp.commit()?;
     Ok(())
 }
 
 /// Renders every frame, keeping the folder structure below each root.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let cam = args.camera()?;
+    photonet_sim::output::check_apart(&args.out, &args.frames)?;
     // (frame, output folder, path relative to the output root: it seeds the noise).
     let mut jobs: Vec<(PathBuf, PathBuf, String)> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for root in &args.frames {
-        for frame in find_frames(root)? {
+        for frame in find_frames(std::slice::from_ref(root))? {
+            if !seen.insert(frame.canonicalize()?) {
+                continue;
+            }
             let rel = match frame.strip_prefix(root) {
                 Ok(r) if !r.as_os_str().is_empty() => r.to_path_buf(),
                 _ => PathBuf::from(frame.file_name().unwrap_or(frame.as_os_str())),
             };
+            if let Some(other) = jobs.iter().find(|j| j.2 == rel.display().to_string()) {
+                bail!(
+                    "{} and {} would both be rendered to {}: render them into separate --out folders",
+                    other.0.display(),
+                    frame.display(),
+                    args.out.join(&rel).display()
+                );
+            }
             jobs.push((frame, args.out.join(&rel), rel.display().to_string()));
         }
     }
+    let threads = rayon::current_num_threads().min(jobs.len());
     let bar = progress::bar(jobs.len(), "rendering");
     let failures: Vec<String> = jobs
         .par_iter()
@@ -271,6 +277,15 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             let result = Frame::read(source)
                 .map_err(anyhow::Error::from)
                 .and_then(|frame| {
+                    memory::check(
+                        || {
+                            format!(
+                                "rendering at {} px per length unit ({} at a time)",
+                                cam.px_per_d, threads
+                            )
+                        },
+                        threads as f64 * camera::memory_bytes(&frame.meta.domain, &cam),
+                    )?;
                     let seed = args.seed ^ path_hash(rel);
                     let mut cam = cam;
                     if args.fringe_value.is_none() {
@@ -280,7 +295,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 });
             bar.inc(1);
             result.err().map(|e| {
-                let message = format!("{}: {e:#}", source.display());
+                let message = format!("{}: {}", source.display(), super::error_text(&e));
                 bar.suspend(|| eprintln!("error: {message}"));
                 message
             })

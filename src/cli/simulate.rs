@@ -4,7 +4,8 @@ use super::progress;
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
-use photonet_sim::frame::Frame;
+use photonet_sim::frame::{Frame, FrameMeta};
+use photonet_sim::memory;
 use photonet_sim::params::{NamedSystem, Params};
 use photonet_sim::protocol::{realization_seed, Observer, Run, SimError};
 use rayon::prelude::*;
@@ -132,11 +133,57 @@ impl SimulateArgs {
             p.relax_every = 0.02;
         }
         p.relax_ke = self.relax_ke;
+        if !(self.relax_ke > 0.0 && self.relax_ke.is_finite()) {
+            bail!("--relax-ke {}: must be a number > 0", self.relax_ke);
+        }
         p.check().map_err(anyhow::Error::msg)?;
         if p.vc <= 0.0 {
             bail!("--vc must be > 0");
         }
+        let threads = self
+            .threads
+            .unwrap_or_else(rayon::current_num_threads)
+            .min(self.realizations);
+        memory::check(
+            || {
+                format!(
+                    "simulating L = {l} ({} disks, {threads} at a time)",
+                    p.particle_count()
+                )
+            },
+            threads as f64 * p.memory_bytes(),
+        )?;
         Ok(p)
+    }
+
+    /// The checked, sorted targets; two that would share a frame folder are refused.
+    fn targets(&self) -> anyhow::Result<Vec<f64>> {
+        let mut targets = self.rho.clone();
+        if let Some(bad) = targets.iter().find(|r| !(**r > 0.0 && **r < 1.0)) {
+            bail!("--rho {bad}: a packing fraction lies in (0, 1)");
+        }
+        targets.sort_by(f64::total_cmp);
+        targets.dedup();
+        for pair in targets.windows(2) {
+            if frame_dir(Path::new(""), pair[0]) == frame_dir(Path::new(""), pair[1]) {
+                bail!(
+                    "--rho {} and {} would both be written to {}: targets must differ in the \
+                     third decimal",
+                    pair[0],
+                    pair[1],
+                    frame_dir(Path::new(""), pair[0]).display()
+                );
+            }
+        }
+        Ok(targets)
+    }
+
+    fn checkpoint_every(&self) -> anyhow::Result<Duration> {
+        let m = self.checkpoint_minutes;
+        if !(0.0..=1e6).contains(&m) {
+            bail!("--checkpoint-minutes {m}: must be a number of minutes in [0, 1e6]");
+        }
+        Ok(Duration::from_secs_f64(m * 60.0))
     }
 
     fn shard(&self) -> anyhow::Result<(usize, usize)> {
@@ -211,7 +258,7 @@ impl Observer for Writer<'_> {
             return Ok(());
         }
         self.last_checkpoint = Instant::now();
-        write_checkpoint(self.dir, run).map_err(|e| SimError::Output(format!("{e:#}")))
+        write_checkpoint(self.dir, run).map_err(|e| SimError::Output(super::error_text(&e)))
     }
 }
 
@@ -234,6 +281,58 @@ fn finished(dir: &Path, targets: &[f64]) -> bool {
             .join(photonet_sim::frame::files::META)
             .is_file()
     })
+}
+
+/// `system` keys of a frame that are not simulation parameters: the system's name, the disk
+/// count (derived from them) and where the compression stopped.
+const NOT_PARAMETERS: [&str; 3] = ["name", "N_p", "rho_end"];
+
+/// Refuses a realization folder holding frames of other parameters or another seed: a second
+/// run into one `--out` must not mix systems.
+fn check_existing(args: &SimulateArgs, job: &Job, targets: &[f64]) -> anyhow::Result<()> {
+    let params = args.params(job.l)?;
+    let want = match serde_json::to_value(params)? {
+        serde_json::Value::Object(map) => map,
+        _ => unreachable!("parameters serialise to an object"),
+    };
+    let seed = realization_seed(args.seed, job.l as u64, job.index as u64);
+    for &t in targets {
+        let path = frame_dir(&job.dir, t).join(photonet_sim::frame::files::META);
+        if !path.is_file() {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("{}: cannot read", path.display()))?;
+        let meta: FrameMeta = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a frame's metadata", path.display()))?;
+        let mut differing: Vec<String> = want
+            .iter()
+            .filter(|(k, _)| !NOT_PARAMETERS.contains(&k.as_str()))
+            .filter(|(k, v)| meta.system.get(*k) != Some(v))
+            .map(|(k, v)| {
+                let had = meta
+                    .system
+                    .get(k)
+                    .map_or("absent".to_string(), |h| h.to_string());
+                format!("{k} = {had} there, {v} now")
+            })
+            .collect();
+        if meta.seed != Some(seed) {
+            differing.push(format!(
+                "seed {} there, {seed} now",
+                meta.seed.map_or("absent".to_string(), |s| s.to_string())
+            ));
+        }
+        if !differing.is_empty() {
+            bail!(
+                "{} was simulated with other parameters ({}): choose another --out, or rerun \
+                 with the same options to resume",
+                path.parent().unwrap_or(&path).display(),
+                differing.join(", ")
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Runs (or resumes) one realization.
@@ -269,7 +368,7 @@ fn run_job(
         name: args.system.label(),
         bar,
         last_checkpoint: Instant::now(),
-        every: Duration::from_secs_f64(args.checkpoint_minutes.max(0.0) * 60.0),
+        every: args.checkpoint_every()?,
         rho_range: (params.rho_start, params.rho_end),
         started: Instant::now(),
         steps_at_start: run.system.steps,
@@ -285,15 +384,17 @@ fn run_job(
 
 /// Runs the ensemble.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let mut targets = args.rho.clone();
-    targets.sort_by(f64::total_cmp);
-    targets.dedup();
-    for &l in &args.sizes {
-        args.params(l).with_context(|| format!("L = {l}"))?;
-    }
+    let targets = args.targets()?;
     if args.realizations == 0 {
         bail!("--realizations must be at least 1");
     }
+    if args.sizes.is_empty() {
+        bail!("--L: give at least one wall length");
+    }
+    for &l in &args.sizes {
+        args.params(l)?;
+    }
+    args.checkpoint_every()?;
     let (shard, shards) = args.shard()?;
     let jobs: Vec<Job> = args
         .sizes
@@ -307,6 +408,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             dir: args.out.join(format!("L{l}")).join(format!("r{index:03}")),
         })
         .collect();
+    for job in &jobs {
+        check_existing(args, job, &targets)?;
+    }
     let (done, todo): (Vec<&Job>, Vec<&Job>) =
         jobs.iter().partition(|j| finished(&j.dir, &targets));
     println!(
@@ -335,7 +439,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
                 bar.finish_and_clear();
                 overall.inc(1);
                 result.err().map(|e| {
-                    let message = format!("{e:#}");
+                    let message = super::error_text(&e);
                     bars.suspend(|| eprintln!("error: {message}"));
                     message
                 })

@@ -120,6 +120,15 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
             })
         })
         .collect();
+    let mut needed = 0.0;
+    for c in &cases {
+        needed += validate::check_case(c)
+            .with_context(|| format!("case {} px/d, size ratio {}", c.px_per_d, c.size_ratio))?;
+    }
+    photonet_sim::memory::check(|| format!("{} validation cases", cases.len()), needed)?;
+    if cases.is_empty() {
+        anyhow::bail!("no cases: give --px-per-d and --size-ratio values");
+    }
     let results: Vec<Metrics> = cases
         .par_iter()
         .map(|c| {

@@ -110,6 +110,31 @@ pub fn camera(case: &Case, frame: &Frame) -> anyhow::Result<Camera> {
     })
 }
 
+/// Checks a case's numbers before any work; returns the bytes it will need at most (its packing,
+/// two renderings and the pipeline's images, about three times one rendering).
+pub fn check_case(case: &Case) -> anyhow::Result<f64> {
+    let params = Params {
+        size_ratio: case.size_ratio,
+        vc: 1e-3,
+        rho_end: case.rho,
+        ..Params::named(NamedSystem::MonoFrictional, case.l)
+    };
+    params.check().map_err(anyhow::Error::msg)?;
+    let cam = Camera {
+        px_per_d: case.px_per_d,
+        ..Camera::default()
+    };
+    cam.check().map_err(anyhow::Error::msg)?;
+    let side = case.l as f64;
+    let domain = photonet_sim::frame::Domain {
+        x0: 0.0,
+        y0: 0.0,
+        x1: side,
+        y1: side,
+    };
+    Ok(params.memory_bytes() + 3.0 * camera::memory_bytes(&domain, &cam))
+}
+
 /// Keeps the one frame a run writes.
 struct Keep(Option<Frame>);
 

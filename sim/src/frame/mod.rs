@@ -323,6 +323,9 @@ pub enum FrameError {
         /// What is wrong.
         message: String,
     },
+    /// The frame's folder could not be put in place.
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     /// The file parses but breaks a rule of the format (an empty frame, a bad domain, …).
     #[error("{path}: {message}")]
     Invalid {

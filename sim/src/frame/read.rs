@@ -2,7 +2,8 @@
 
 use super::table::{Row, Table};
 use super::{
-    files, Column, Contacts, Frame, FrameError, FrameMeta, Particles, Wall, WallContacts, FORMAT,
+    files, Column, Contacts, Domain, Frame, FrameError, FrameMeta, Particles, Wall, WallContacts,
+    FORMAT,
 };
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
@@ -22,7 +23,7 @@ impl Frame {
     pub fn read(dir: &Path) -> Result<Frame, FrameError> {
         let meta = read_meta(&dir.join(files::META))?;
         let particles_path = dir.join(files::PARTICLES);
-        let particles = read_particles(&particles_path)?;
+        let particles = read_particles(&particles_path, &meta.domain)?;
         let index: HashMap<u64, usize> = particles
             .id
             .iter()
@@ -72,8 +73,17 @@ fn read_meta(path: &Path) -> Result<FrameMeta, FrameError> {
         )));
     }
     if let Some(rho) = meta.rho {
-        if !rho.is_finite() {
-            return Err(invalid(format!("rho is {rho}")));
+        if !(rho > 0.0 && rho <= 1.0) {
+            return Err(invalid(format!(
+                "rho is {rho}: a packing fraction lies in (0, 1]"
+            )));
+        }
+    }
+    if let Some(l) = meta.system.get("L") {
+        if !l.as_f64().is_some_and(|v| v > 0.0 && v.is_finite()) {
+            return Err(invalid(format!(
+                "system.L is {l}: the wall length must be a positive number"
+            )));
         }
     }
     Ok(meta)
@@ -105,7 +115,11 @@ fn push_optional(row: &Row, columns: &mut [(usize, Column)]) -> Result<(), Frame
     Ok(())
 }
 
-fn read_particles(path: &Path) -> Result<Particles, FrameError> {
+/// Reads `particles.csv`; every centre must lie in `domain` (up to a rounding error) and every
+/// radius be at most half the domain's shorter side.
+fn read_particles(path: &Path, domain: &Domain) -> Result<Particles, FrameError> {
+    let slack = 1e-9 * domain.width().max(domain.height());
+    let r_max = 0.5 * domain.width().min(domain.height());
     let table = Table::open(path, &PARTICLE_COLUMNS)?;
     let cols = table.required();
     let mut optional = optional_columns(&table, &PARTICLE_COLUMNS);
@@ -120,13 +134,26 @@ fn read_particles(path: &Path) -> Result<Particles, FrameError> {
         if r <= 0.0 {
             return Err(row.error(cols[3], format!("radius {r} is not positive")));
         }
-        p.push(
-            id,
-            row.finite(cols[1])?,
-            row.finite(cols[2])?,
-            r,
-            row.non_negative(cols[4])?,
-        );
+        if r > r_max {
+            return Err(row.error(
+                cols[3],
+                format!("radius {r} is more than half the domain's shorter side ({r_max})"),
+            ));
+        }
+        let (x, y) = (row.finite(cols[1])?, row.finite(cols[2])?);
+        let d = domain;
+        for (col, v, lo, hi) in [(cols[1], x, d.x0, d.x1), (cols[2], y, d.y0, d.y1)] {
+            if v < lo - slack || v > hi + slack {
+                return Err(row.error(
+                    col,
+                    format!(
+                        "particle {id} at ({x}, {y}) lies outside the domain [{}, {}] × [{}, {}] of frame.json",
+                        d.x0, d.x1, d.y0, d.y1
+                    ),
+                ));
+            }
+        }
+        p.push(id, x, y, r, row.non_negative(cols[4])?);
         push_optional(row, &mut optional)
     })?;
     if p.is_empty() {

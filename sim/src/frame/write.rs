@@ -1,34 +1,22 @@
 //! Writing a frame directory atomically.
 
 use super::{files, Column, Frame, FrameError};
+use crate::output::StagedDir;
 use std::io::Write;
 use std::path::Path;
 
 impl Frame {
-    /// Writes the frame to directory `dir`, replacing any frame there.
+    /// Writes the frame to directory `dir`, replacing any frame there (a folder that holds
+    /// files but no `frame.json` is refused).
     ///
-    /// The files are written to a temporary directory beside `dir` that is renamed into place
-    /// when all of them are complete, so a reader never sees half a frame.
+    /// The files are written to a temporary directory beside `dir` that is swapped into place
+    /// when all of them are complete ([`crate::output::StagedDir`]), so a reader never sees half
+    /// a frame.
     pub fn write(&self, dir: &Path) -> Result<(), FrameError> {
-        let io = |path: &Path| {
-            let path = path.to_path_buf();
-            move |source| FrameError::Io { path, source }
-        };
-        let parent = match dir.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => std::path::PathBuf::from("."),
-        };
-        std::fs::create_dir_all(&parent).map_err(io(&parent))?;
-        let tmp = tempfile::Builder::new()
-            .prefix(".frame-")
-            .tempdir_in(&parent)
-            .map_err(io(&parent))?;
-        self.write_files(tmp.path())?;
-        if dir.exists() {
-            std::fs::remove_dir_all(dir).map_err(io(dir))?;
-        }
-        let tmp_path = tmp.keep();
-        std::fs::rename(&tmp_path, dir).map_err(io(dir))
+        let stage = StagedDir::new(dir, &[files::META])?;
+        self.write_files(stage.path())?;
+        stage.commit()?;
+        Ok(())
     }
 
     fn write_files(&self, dir: &Path) -> Result<(), FrameError> {

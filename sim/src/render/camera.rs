@@ -304,6 +304,14 @@ impl DiskGrid {
     }
 }
 
+/// Bytes a rendering of `domain` allocates: about 24 per pixel (the polarized and bright-field
+/// images as f32, their quantised copies, the colour image and the encoder's buffers; 12
+/// measured at 16 Mpx without colour).
+pub fn memory_bytes(domain: &Domain, cam: &Camera) -> f64 {
+    let side = |len: f64| (len + 2.0 * cam.margin) * cam.px_per_d + 1.0;
+    24.0 * side(domain.width()) * side(domain.height())
+}
+
 /// The image's extent in frame coordinates: (x_min, y_max, width px, height px).
 fn extent(domain: &Domain, cam: &Camera) -> (f64, f64, usize, usize) {
     let x_min = domain.x0 - cam.margin;
