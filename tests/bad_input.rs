@@ -11,7 +11,7 @@ fn each_bad_frame_is_reported_and_nothing_is_written() {
         .filter(|p| p.is_dir())
         .collect();
     cases.sort();
-    assert!(cases.len() >= 8, "the bad-input cases are in testdata/bad");
+    assert!(cases.len() >= 45, "the bad-input cases are in testdata/bad");
     for case in cases {
         let expect = std::fs::read_to_string(case.join("expect.txt")).unwrap();
         let tmp = util::tempdir();
@@ -40,6 +40,8 @@ fn each_bad_frame_is_reported_and_nothing_is_written() {
             "names the frame"
         );
         assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
+        let first = expect.trim().split(": ").last().unwrap_or_default();
+        assert_eq!(stderr.matches(first).count(), 1, "said once: {stderr}");
         assert!(!out_dir.exists(), "{}: output left behind", case.display());
         let leftovers: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
         assert!(
@@ -47,6 +49,46 @@ fn each_bad_frame_is_reported_and_nothing_is_written() {
             "temporary files left behind: {leftovers:?}"
         );
     }
+}
+
+#[test]
+fn variants_of_a_good_frame_read_as_the_frame_itself() {
+    let good = util::testdata().join("good");
+    let plain = photonet::frame::Frame::read(&good.join("spaces")).unwrap();
+    let mut cases = 0;
+    for entry in std::fs::read_dir(&good).unwrap() {
+        let case = entry.unwrap().path();
+        let frame = photonet::frame::Frame::read(&case)
+            .unwrap_or_else(|e| panic!("{}: {e}", case.display()));
+        let (p, q) = (&frame.particles, &plain.particles);
+        assert_eq!(
+            (&p.id, &p.x, &p.y, &p.r, &p.force),
+            (&q.id, &q.x, &q.y, &q.r, &q.force)
+        );
+        assert_eq!(
+            frame.contacts.normal,
+            plain.contacts.normal,
+            "{}",
+            case.display()
+        );
+        assert_eq!(frame.meta.domain, plain.meta.domain, "{}", case.display());
+        let tmp = util::tempdir();
+        let out = util::run(&[
+            "analyze",
+            case.to_str().unwrap(),
+            "--out",
+            tmp.path().join("out").to_str().unwrap(),
+            "--no-plots",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            case.display(),
+            util::text(&out).1
+        );
+        cases += 1;
+    }
+    assert!(cases >= 4, "CRLF, BOM, spaces, extra keys");
 }
 
 #[test]

@@ -5,4 +5,5 @@ mod cli;
 mod clusters;
 mod detect;
 mod percolation;
+mod reliability;
 mod util;

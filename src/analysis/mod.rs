@@ -51,28 +51,23 @@ pub enum AnalysisError {
     TooLarge(#[from] photonet_sim::memory::TooLarge),
 }
 
-/// Refuses systems whose box-counting raster or structure cell list (one per worker thread at a
-/// time) would not fit in memory: a frame whose domain is vast against its disks.
-fn check_memory(groups: &[SizeGroup], options: &AnalysisOptions) -> Result<(), AnalysisError> {
+/// Refuses a system whose box-counting raster or structure cell list (one per worker thread at
+/// a time) would not fit in memory: a frame whose domain is vast against its disks.
+pub fn check_memory(net: &Network, options: &AnalysisOptions) -> Result<(), AnalysisError> {
     let threads = rayon::current_num_threads() as f64;
-    for group in groups {
-        for net in &group.systems {
-            let raster = boxcount::raster_bytes(net, &options.boxcount);
-            let cells = structure::cell_list_bytes(net, &options.structure);
-            photonet_sim::memory::check(
-                || {
-                    format!(
-                        "a system of size {} ({:.3e} × {:.3e} mean diameters, {} disks)",
-                        group.label,
-                        net.domain.width() / net.mean_diameter(),
-                        net.domain.height() / net.mean_diameter(),
-                        net.len()
-                    )
-                },
-                threads * raster.max(cells),
-            )?;
-        }
-    }
+    let raster = boxcount::raster_bytes(net, &options.boxcount);
+    let cells = structure::cell_list_bytes(net, &options.structure);
+    photonet_sim::memory::check(
+        || {
+            format!(
+                "a domain of {:.3e} × {:.3e} mean diameters with {} disks",
+                net.domain.width() / net.mean_diameter(),
+                net.domain.height() / net.mean_diameter(),
+                net.len()
+            )
+        },
+        threads * raster.max(cells),
+    )?;
     Ok(())
 }
 
@@ -231,7 +226,9 @@ pub fn analyze(
     if groups.is_empty() {
         return Err(AnalysisError::NoSystems);
     }
-    check_memory(&groups, options)?;
+    for net in groups.iter().flat_map(|g| &g.systems) {
+        check_memory(net, options)?;
+    }
     let mean_contacts = |g: &SizeGroup| {
         g.systems.iter().map(|s| s.contacts()).sum::<usize>() as f64 / g.systems.len() as f64
     };

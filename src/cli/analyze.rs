@@ -212,10 +212,13 @@ fn groups(
     frames: &[Frame],
     paths: &[PathBuf],
     args: &AnalyzeArgs,
-    side_tol: f64,
+    options: &AnalysisOptions,
 ) -> anyhow::Result<Vec<SizeGroup>> {
+    let side_tol = options.side_tol;
     let whole = |k: usize| {
-        Network::from_frame(&frames[k], side_tol).with_context(|| format!("{}", paths[k].display()))
+        Network::from_frame(&frames[k], side_tol)
+            .and_then(|net| analysis::check_memory(&net, options).map(|()| net))
+            .with_context(|| format!("{}", paths[k].display()))
     };
     if args.subdomains.is_empty() {
         let mut by_size: BTreeMap<String, Vec<Network>> = BTreeMap::new();
@@ -283,7 +286,7 @@ pub fn run_quiet(args: &AnalyzeArgs) -> anyhow::Result<(Report, PathBuf, Vec<Str
     }
     check_one_rho(&frames, &paths)?;
     check_one_system(&frames, &paths, args.subdomains.is_empty())?;
-    let groups = groups(&frames, &paths, args, options.side_tol)?;
+    let groups = groups(&frames, &paths, args, &options)?;
     let systems: usize = groups.iter().map(|g| g.systems.len()).sum();
     let bar = progress::bar(systems, "sweeping");
     let report = analysis::analyze(groups, &options, &|| bar.inc(1))?;

@@ -51,14 +51,21 @@ fn read_meta(path: &Path) -> Result<FrameMeta, FrameError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let meta: FrameMeta = serde_json::from_str(&text).map_err(|source| FrameError::Json {
-        path: path.to_path_buf(),
-        source,
-    })?;
     let invalid = |message: String| FrameError::Invalid {
         path: path.to_path_buf(),
         message,
     };
+    // A byte-order mark, as some editors write, is not part of the JSON.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    if text.trim().is_empty() {
+        return Err(invalid(
+            "empty file: expected the frame's metadata as JSON".to_string(),
+        ));
+    }
+    let meta: FrameMeta = serde_json::from_str(text).map_err(|source| FrameError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
     if meta.format != FORMAT {
         return Err(invalid(format!(
             "format is `{}`, this version reads `{FORMAT}`",
