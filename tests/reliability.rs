@@ -2,7 +2,7 @@
 
 use crate::util;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
 /// Runs `photonet args` in `cwd`, failing the test when it runs longer than `limit` (a hang).
