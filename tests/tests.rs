@@ -4,6 +4,7 @@ mod bad_input;
 mod cli;
 mod clusters;
 mod detect;
+mod fuzz;
 mod percolation;
 mod reliability;
 mod util;

@@ -1,9 +1,8 @@
 //! Reading pictures: PNG, JPEG or TIFF, 8 or 16 bits, grey or colour, one channel at a time.
 
 use crate::stress::g2::GreyImage;
-use anyhow::{bail, Context};
 use image::DynamicImage;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Which channel of a picture to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -22,42 +21,94 @@ pub enum Channel {
 /// Smallest picture side, pixels.
 const MIN_SIDE: u32 = 16;
 
+/// Why a picture cannot be read. Every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum PictureError {
+    /// The file could not be opened or read.
+    #[error("{path}: cannot open the image: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// A folder where a picture was expected.
+    #[error("{0}: is a directory, not an image")]
+    Directory(PathBuf),
+    /// A file of zero bytes.
+    #[error("{0}: empty file")]
+    Empty(PathBuf),
+    /// The bytes are not those of a PNG, JPEG or TIFF file, whatever the extension says.
+    #[error("{0}: not an image (PNG, JPEG or TIFF expected)")]
+    NotAnImage(PathBuf),
+    /// The decoder failed: a truncated or corrupt file, or one too large for the memory.
+    #[error("{path}: cannot decode the image (truncated or corrupt?): {message}")]
+    Decode {
+        /// The file.
+        path: PathBuf,
+        /// The decoder's error.
+        message: String,
+    },
+    /// Fewer than [`MIN_SIDE`] pixels a side.
+    #[error(
+        "{path}: image of {width} × {height} pixels is too small (at least {MIN_SIDE} a side)"
+    )]
+    TooSmall {
+        /// The file.
+        path: PathBuf,
+        /// Width, pixels.
+        width: u32,
+        /// Height, pixels.
+        height: u32,
+    },
+}
+
 /// Decodes the picture at `path`; the error names the file and what is wrong with it.
-pub fn read(path: &Path) -> anyhow::Result<DynamicImage> {
-    let meta = std::fs::metadata(path)
-        .with_context(|| format!("{}: cannot open the image", path.display()))?;
+pub fn read(path: &Path) -> Result<DynamicImage, PictureError> {
+    let meta = std::fs::metadata(path).map_err(|source| PictureError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     if meta.is_dir() {
-        bail!("{}: is a directory, not an image", path.display());
+        return Err(PictureError::Directory(path.to_path_buf()));
     }
-    if meta.len() == 0 {
-        bail!("{}: empty file", path.display());
+    let bytes = std::fs::read(path).map_err(|source| PictureError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    decode(&bytes, path)
+}
+
+/// Decodes a picture from its bytes, its format sniffed from them (not from the name); `path`
+/// names it in errors. The decoder may allocate at most a quarter of the memory available, so a file
+/// whose header claims an enormous picture is refused instead of exhausting the machine.
+pub fn decode(bytes: &[u8], path: &Path) -> Result<DynamicImage, PictureError> {
+    if bytes.is_empty() {
+        return Err(PictureError::Empty(path.to_path_buf()));
     }
-    let mut head = [0u8; 16];
-    let read = std::fs::File::open(path)
-        .and_then(|mut f| std::io::Read::read(&mut f, &mut head))
-        .with_context(|| format!("{}: cannot open the image", path.display()))?;
-    if image::guess_format(&head[..read]).is_err() {
-        bail!(
-            "{}: not an image (PNG, JPEG or TIFF expected)",
-            path.display()
-        );
-    }
-    let reader = image::io::Reader::open(path)
-        .and_then(|r| r.with_guessed_format())
-        .with_context(|| format!("{}: cannot open the image", path.display()))?;
-    let image = reader.decode().map_err(|e| {
-        anyhow::anyhow!(
-            "{}: cannot decode the image (truncated or corrupt?): {e}",
-            path.display()
-        )
+    let format = image::guess_format(bytes)
+        .ok()
+        .filter(|f| {
+            matches!(
+                f,
+                image::ImageFormat::Png | image::ImageFormat::Jpeg | image::ImageFormat::Tiff
+            )
+        })
+        .ok_or_else(|| PictureError::NotAnImage(path.to_path_buf()))?;
+    let mut reader = image::io::Reader::with_format(std::io::Cursor::new(bytes), format);
+    let mut limits = image::io::Limits::default();
+    limits.max_alloc = Some((0.25 * photonet_sim::memory::available()) as u64);
+    reader.limits(limits);
+    let image = reader.decode().map_err(|e| PictureError::Decode {
+        path: path.to_path_buf(),
+        message: e.to_string(),
     })?;
     if image.width() < MIN_SIDE || image.height() < MIN_SIDE {
-        bail!(
-            "{}: image of {} × {} pixels is too small (at least {MIN_SIDE} a side)",
-            path.display(),
-            image.width(),
-            image.height()
-        );
+        return Err(PictureError::TooSmall {
+            path: path.to_path_buf(),
+            width: image.width(),
+            height: image.height(),
+        });
     }
     Ok(image)
 }
