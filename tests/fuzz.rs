@@ -156,6 +156,14 @@ fn picture(format: usize) -> &'static [u8] {
 }
 
 #[test]
+fn the_pictures_the_fuzzer_found_are_refused_with_an_error() {
+    // A PNG whose palette is 28 bytes (not whole RGB triples): the png crate panics on it.
+    let path = util::testdata().join("pictures/palette_of_28_bytes.png");
+    let err = input::read(&path).unwrap_err();
+    assert!(err.to_string().contains("palette of 28 bytes"), "{err}");
+}
+
+#[test]
 fn a_picture_whose_header_claims_a_vast_size_is_refused_without_allocating_it() {
     // A PNG header of 2³⁰ × 2³⁰ pixels (its chunk checksum made right) with nothing after it.
     let mut png = picture(0)[..33].to_vec();

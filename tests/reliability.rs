@@ -181,6 +181,8 @@ fn symbolic_link_loops_are_walked_once_and_each_frame_counts_once() {
     std::os::unix::fs::symlink(".", root.join("data/self")).unwrap();
     std::os::unix::fs::symlink("..", root.join("data/f1/up")).unwrap();
     std::os::unix::fs::symlink("../data", root.join("data/again")).unwrap();
+    // What a killed run may leave beside its outputs is not a frame of its own.
+    frame_at(&root.join("data/.photonet-old-x1"));
     let output = run_within(
         root,
         &[

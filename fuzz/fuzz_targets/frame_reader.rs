@@ -16,7 +16,10 @@ fuzz_target!(|data: &[u8]| {
     }
     if let Ok(frame) = Frame::read(dir.path()) {
         if let Ok(net) = Network::from_frame(&frame, 1.5) {
-            let levels = Levels { max: 5.0, count: 51 };
+            let levels = Levels {
+                max: 5.0,
+                count: 51,
+            };
             sweep::sweep(&net, &levels, SpanRule::Any);
         }
     }

@@ -119,6 +119,15 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     if realizations == 0 {
         bail!("--realizations must be at least 1");
     }
+    if !args.simulated {
+        // Every frame is read back at once by the analysis: about 512 bytes per disk.
+        let disks: f64 =
+            sizes.iter().map(|&n| (n as f64).powi(2)).sum::<f64>() * realizations as f64;
+        photonet_sim::memory::check(
+            || format!("{realizations} lattices of sides {sizes:?} ({disks:.3e} disks)"),
+            512.0 * disks,
+        )?;
+    }
     if args.simulated {
         return simulated(args, sizes, realizations);
     }

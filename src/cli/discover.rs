@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 /// Every directory at or below the `roots` that holds `marker` (not looking inside such a
 /// directory), sorted, each once: a folder reached twice — given twice, below two roots, or
-/// through a symbolic link — counts once, and a link back up the tree is not followed round;
+/// through a symbolic link — counts once, a link back up the tree is not followed round, and
+/// folders whose names start with a dot are not searched;
 /// `what` names them in the error when a root holds none.
 pub fn find_marked(roots: &[PathBuf], marker: &str, what: &str) -> anyhow::Result<Vec<PathBuf>> {
     let mut real_found: HashSet<PathBuf> = HashSet::new();
@@ -57,7 +58,12 @@ fn walk(root: &Path, marker: &str) -> anyhow::Result<Vec<(PathBuf, PathBuf)>> {
             let path = entry
                 .with_context(|| format!("cannot list {}", dir.display()))?
                 .path();
-            if path.is_dir() {
+            // Hidden folders are skipped: among them the staging and set-aside folders
+            // (`.photonet-*`) that a killed run may leave beside its outputs.
+            let hidden = path
+                .file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with('.'));
+            if path.is_dir() && !hidden {
                 stack.push(path);
             }
         }

@@ -200,6 +200,11 @@ impl SimulateArgs {
     }
 }
 
+/// Most realizations per size one run takes (the paper uses 120).
+const MAX_REALIZATIONS: usize = 100_000;
+/// Most worker threads (more than any machine's cores only costs memory).
+const MAX_THREADS: usize = 1024;
+
 /// Directory of one frame.
 pub fn frame_dir(realization_dir: &Path, rho: f64) -> PathBuf {
     realization_dir.join(format!("rho{rho:.3}"))
@@ -385,8 +390,14 @@ fn run_job(
 /// Runs the ensemble.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let targets = args.targets()?;
-    if args.realizations == 0 {
-        bail!("--realizations must be at least 1");
+    if !(1..=MAX_REALIZATIONS).contains(&args.realizations) {
+        bail!(
+            "--realizations {}: must be 1 to {MAX_REALIZATIONS}",
+            args.realizations
+        );
+    }
+    if let Some(t) = args.threads.filter(|&t| t > MAX_THREADS) {
+        bail!("--threads {t}: must be at most {MAX_THREADS}");
     }
     if args.sizes.is_empty() {
         bail!("--L: give at least one wall length");

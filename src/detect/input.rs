@@ -95,6 +95,9 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<DynamicImage, PictureError> {
             )
         })
         .ok_or_else(|| PictureError::NotAnImage(path.to_path_buf()))?;
+    if format == image::ImageFormat::Png {
+        check_png_palette(bytes, path)?;
+    }
     let mut reader = image::io::Reader::with_format(std::io::Cursor::new(bytes), format);
     let mut limits = image::io::Limits::default();
     limits.max_alloc = Some((0.25 * photonet_sim::memory::available()) as u64);
@@ -111,6 +114,30 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<DynamicImage, PictureError> {
         });
     }
     Ok(image)
+}
+
+/// Refuses a PNG whose palette (PLTE chunk) is not a whole number of RGB triples: the png crate
+/// (0.17.16, and 0.18.1 by image-rs/image-png#694) panics on one instead of returning an error,
+/// so the chunks are walked here first (length, type, data, CRC each; a short file ends the walk
+/// and is left to the decoder to report).
+fn check_png_palette(bytes: &[u8], path: &Path) -> Result<(), PictureError> {
+    let mut at = 8;
+    while let Some(head) = bytes.get(at..at + 8) {
+        let len = u32::from_be_bytes([head[0], head[1], head[2], head[3]]) as usize;
+        match &head[4..8] {
+            b"PLTE" if len % 3 != 0 => {
+                return Err(PictureError::Decode {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "its palette of {len} bytes is not a whole number of RGB entries"
+                    ),
+                })
+            }
+            b"IDAT" | b"IEND" => return Ok(()),
+            _ => at = at.saturating_add(12).saturating_add(len),
+        }
+    }
+    Ok(())
 }
 
 /// One channel of `image` as intensities in [0, 1] (16-bit values kept at full precision).
