@@ -164,7 +164,7 @@ impl DetectArgs {
                     x1: v[2],
                     y1: v[3],
                 };
-                if !v.iter().all(|c| c.is_finite()) || !(roi.x1 > roi.x0 && roi.y1 > roi.y0) {
+                if !(v.iter().all(|c| c.is_finite()) && roi.x1 > roi.x0 && roi.y1 > roi.y0) {
                     bail!("--roi {v:?}: needs finite x0 < x1 and y0 < y1");
                 }
                 Region::Roi(roi)
