@@ -10,10 +10,14 @@
 pub mod analysis;
 pub mod cli;
 pub mod detect;
+pub mod layout;
+pub mod picture;
+pub mod pipeline;
 pub mod plot;
 pub mod report;
 pub mod stress;
 pub mod synthetic;
 pub mod units;
+pub mod validation;
 
 pub use photonet_sim::frame;

@@ -1,7 +1,7 @@
 //! The image pipeline on rendered packings whose truth is known, and on bad pictures.
 
 use crate::util;
-use photonet::detect::validate::{self, Case, Metrics};
+use photonet::validation::{self as validate, Case, Metrics};
 use std::path::Path;
 
 fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
@@ -380,7 +380,42 @@ fn the_packing_region_edge_flags_calibration_and_contact_rules_do_what_they_say(
         "--out",
         refused.to_str().unwrap(),
     ]);
-    assert_refused(&out, "old_calibration.json", "another model", &refused);
+    assert_refused(&out, "old_calibration.json", "another version", &refused);
+
+    // The calibration records the margin and channel of its measure; detection adopts its
+    // margin and refuses another margin or channel, naming both values.
+    let made = cal["settings"]["margin_px"].as_f64().unwrap();
+    let meta: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(calibrated.join("polar/frame.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(meta["detection"]["margin_px"].as_f64(), Some(made));
+    for (flag, value, message) in [
+        (
+            "--margin-px",
+            "3.5",
+            format!("margin_px = {made}, but this run uses 3.5"),
+        ),
+        (
+            "--stress-channel",
+            "green",
+            "channel = gray, but this run uses green".to_string(),
+        ),
+    ] {
+        let out = util::run(&[
+            "detect",
+            polar.to_str().unwrap(),
+            "--diameter-px",
+            "40",
+            "--calibration",
+            calibration.to_str().unwrap(),
+            flag,
+            value,
+            "--out",
+            refused.to_str().unwrap(),
+        ]);
+        assert_refused(&out, "calibration.json", &message, &refused);
+    }
 }
 
 #[test]

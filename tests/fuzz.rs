@@ -6,8 +6,8 @@
 use crate::util;
 use photonet::analysis::network::{Network, SpanRule};
 use photonet::analysis::sweep::{self, Levels};
-use photonet::detect::input::{self, Channel};
 use photonet::frame::{files, Frame};
+use photonet::picture::{self, Channel};
 use proptest::prelude::*;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -122,16 +122,16 @@ proptest! {
         let mut bytes = picture(format).to_vec();
         apply(&mut bytes, &edits);
         let start = Instant::now();
-        if let Ok(image) = input::decode(&bytes, Path::new("mutated")) {
-            input::channel(&image, Channel::Gray);
-            input::channel(&image, Channel::Green);
+        if let Ok(image) = picture::decode(&bytes, Path::new("mutated")) {
+            picture::channel(&image, Channel::Gray);
+            picture::channel(&image, Channel::Green);
         }
         prop_assert!(start.elapsed() < CASE_LIMIT);
     }
 
     #[test]
     fn random_bytes_are_not_a_picture(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
-        prop_assert!(input::decode(&bytes, Path::new("random")).is_err());
+        prop_assert!(picture::decode(&bytes, Path::new("random")).is_err());
     }
 }
 
@@ -159,7 +159,7 @@ fn picture(format: usize) -> &'static [u8] {
 fn the_pictures_the_fuzzer_found_are_refused_with_an_error() {
     // A PNG whose palette is 28 bytes (not whole RGB triples): the png crate panics on it.
     let path = util::testdata().join("pictures/palette_of_28_bytes.png");
-    let err = input::read(&path).unwrap_err();
+    let err = picture::read(&path).unwrap_err();
     assert!(err.to_string().contains("palette of 28 bytes"), "{err}");
 }
 
@@ -170,7 +170,7 @@ fn a_picture_whose_header_claims_a_vast_size_is_refused_without_allocating_it() 
     png[16..24].copy_from_slice(&[0x40, 0, 0, 0, 0x40, 0, 0, 0]);
     let crc = crc32(&png[12..29]);
     png[29..33].copy_from_slice(&crc.to_be_bytes());
-    let err = input::decode(&png, Path::new("vast.png")).unwrap_err();
+    let err = picture::decode(&png, Path::new("vast.png")).unwrap_err();
     assert!(
         err.to_string().starts_with("vast.png: cannot decode"),
         "{err}"

@@ -3,12 +3,12 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use photonet::detect::input::{self, Channel};
+use photonet::picture::{self, Channel};
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(image) = input::decode(data, std::path::Path::new("fuzzed")) {
+    if let Ok(image) = picture::decode(data, std::path::Path::new("fuzzed")) {
         for channel in [Channel::Gray, Channel::Green] {
-            input::channel(&image, channel);
+            picture::channel(&image, channel);
         }
     }
 });

@@ -18,7 +18,7 @@ pub mod side {
 }
 
 /// Which opposite sides a cluster must connect to count as percolating.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SpanRule {
     /// Left to right or bottom to top.

@@ -9,9 +9,10 @@
 //! 4 Mpx.
 
 use super::bench::time_min;
-use crate::detect::validate::{self, Case};
-use crate::detect::{analyse, input};
+use crate::picture;
+use crate::pipeline::analyse;
 use crate::stress::inversion::Optics;
+use crate::validation::{self as validate, Case};
 use anyhow::Context;
 use clap::Args;
 use rayon::prelude::*;
@@ -54,14 +55,20 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
         let trial = validate::render_and_analyse(&frame, &case, 1, None)?;
         let settings = validate::settings(&case, None, None);
         let (seconds, found) = time_min(args.repeat, || {
-            analyse(&trial.bright, &trial.polar, &settings, Default::default())
+            analyse(&trial.bright, &trial.polar, true, &settings, |_| {
+                Default::default()
+            })
         });
         let found = found?;
         let batch = 4;
         let start = Instant::now();
         let all: Vec<_> = (0..batch)
             .into_par_iter()
-            .map(|_| analyse(&trial.bright, &trial.polar, &settings, Default::default()))
+            .map(|_| {
+                analyse(&trial.bright, &trial.polar, true, &settings, |_| {
+                    Default::default()
+                })
+            })
             .collect();
         let per_image = start.elapsed().as_secs_f64() / batch as f64;
         for a in all {
@@ -72,17 +79,19 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
         trial
             .write(dir.path())
             .context("writing the benchmark images")?;
-        let (read_seconds, _) = time_min(args.repeat, || input::read(&png).map(|_| ()));
+        let (read_seconds, _) = time_min(args.repeat, || picture::read(&png).map(|_| ()));
         // The same picture with every disk's contact forces fitted (`detect --optics`), once, up
         // to FIT_MPX.
         let fitting = if mpx <= FIT_MPX {
             let cam = validate::camera(&case, &frame)?;
             let settings = validate::settings(&case, None, Some(Optics::of_camera(&cam)));
             let start = Instant::now();
-            let fitted = analyse(&trial.bright, &trial.polar, &settings, Default::default())?;
+            let fitted = analyse(&trial.bright, &trial.polar, true, &settings, |_| {
+                Default::default()
+            })?;
             format!(
                 "; with the contact forces of {} disks fitted: {:.2} s",
-                fitted.fits.iter().flatten().count(),
+                fitted.forces.fits.iter().flatten().flatten().count(),
                 start.elapsed().as_secs_f64()
             )
         } else {
@@ -96,8 +105,8 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             trial.bright.width,
             trial.bright.height,
             case.px_per_d,
-            found.detection.disks.len(),
-            found.contacts.len(),
+            found.found.detection.disks.len(),
+            found.found.contacts.len(),
             rayon::current_num_threads(),
         );
     }

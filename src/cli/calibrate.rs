@@ -2,8 +2,10 @@
 //! rendered images.
 
 use crate::frame::Frame;
-use crate::stress::calibration::{self, Calibration, DiskSample};
-use crate::stress::g2::GreyImage;
+use crate::layout::ContactLayout;
+use crate::picture::Channel;
+use crate::picture::GreyImage;
+use crate::stress::calibration::{self, Calibration, DiskSample, MeasureSettings};
 use crate::stress::shares;
 use anyhow::{bail, Context};
 use clap::Args;
@@ -20,9 +22,11 @@ pub struct CalibrateArgs {
     /// The calibration file to write (JSON).
     #[arg(long, default_value = "calibration.json")]
     pub out: PathBuf,
-    /// Pixels next to the rim left out of each disk's G² (the rim's own gradient).
-    #[arg(long, default_value_t = 3.0)]
-    pub margin_px: f64,
+    /// Pixels next to the rim left out of each disk's G² (the rim's own gradient; default, as
+    /// `photonet detect`'s: 2.5% of the smallest true diameter, at least 1 px). The file
+    /// records it, and `photonet detect --calibration` uses it.
+    #[arg(long)]
+    pub margin_px: Option<f64>,
 }
 
 /// True force, G² shares (at the true contacts) and radius of every disk of one rendered folder
@@ -31,7 +35,7 @@ pub fn samples(dir: &Path, margin_px: f64) -> anyhow::Result<Vec<DiskSample>> {
     let image = GreyImage::read(&dir.join("polar.png"))?;
     let truth = Frame::read(&dir.join("truth"))?;
     let p = &truth.particles;
-    let points = shares::contact_points(&truth);
+    let points = ContactLayout::of_frame(&truth).points();
     Ok((0..p.len())
         .filter(|&k| image.holds_disk(p.x[k], p.y[k], p.r[k]))
         .map(|k| DiskSample {
@@ -42,18 +46,40 @@ pub fn samples(dir: &Path, margin_px: f64) -> anyhow::Result<Vec<DiskSample>> {
         .collect())
 }
 
+/// [`crate::stress::default_margin_px`] of the smallest disk of a rendered truth frame.
+fn default_margin(truth: &Frame) -> f64 {
+    let smallest = truth
+        .particles
+        .r
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    crate::stress::default_margin_px(2.0 * smallest)
+}
+
 /// Fits and writes the calibration.
 pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
-    if !(args.margin_px >= 0.0 && args.margin_px.is_finite()) {
-        bail!("--margin-px must be a number ≥ 0, got {}", args.margin_px);
+    if let Some(m) = args.margin_px.filter(|m| !(*m >= 0.0 && m.is_finite())) {
+        bail!("--margin-px must be a number ≥ 0, got {m}");
     }
     let dirs = super::discover::find_marked(&args.rendered, "render.json", "rendered images")?;
+    // One margin for every folder: the one given, or the default of the smallest disk of all.
+    let margin_px = match args.margin_px {
+        Some(m) => m,
+        None => dirs
+            .iter()
+            .map(|d| Frame::read(&d.join("truth")).map(|t| default_margin(&t)))
+            .collect::<Result<Vec<f64>, _>>()?
+            .into_iter()
+            .fold(f64::INFINITY, f64::min),
+    };
     let per_dir: Vec<Vec<DiskSample>> = dirs
         .par_iter()
-        .map(|d| samples(d, args.margin_px).with_context(|| d.display().to_string()))
+        .map(|d| samples(d, margin_px).with_context(|| d.display().to_string()))
         .collect::<anyhow::Result<_>>()?;
     let all: Vec<DiskSample> = per_dir.into_iter().flatten().collect();
-    let Some(c) = calibration::calibrate(&all) else {
+    let Some(c) = calibration::calibrate(&all, MeasureSettings::new(margin_px, Channel::Gray))
+    else {
         bail!(
             "{} disks are too few to calibrate (at least {})",
             all.len(),
@@ -62,12 +88,13 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     };
     write(&c, &args.out)?;
     println!(
-        "(r^{} Σ_c S_c^{})^{} = {:.4e} · F + {:.4e} (S_c the G² of the pixels nearest contact c, r in px) for F in [{:.4}, {:.4}] ({} disks from {} images); Spearman {:.3}; {}",
+        "(r^{} Σ_c S_c^{})^{} = {:.4e} · F + {:.4e} (S_c the G² of the pixels nearest contact c, r in px, margin {:.2} px) for F in [{:.4}, {:.4}] ({} disks from {} images); Spearman {:.3}; {}",
         c.beta,
         c.alpha,
         c.gamma,
         c.slope,
         c.intercept,
+        c.settings.margin_px,
         c.linear_range[0],
         c.linear_range[1],
         c.disks,

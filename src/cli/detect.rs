@@ -4,11 +4,12 @@ use super::output::OutputDir;
 use super::progress;
 use crate::detect::contacts::{self, ContactRule};
 use crate::detect::disks::{RadiusRange, Region, Roi};
-use crate::detect::hough::Foreground;
-use crate::detect::input::{self, Channel};
-use crate::detect::{self, overlay, Settings};
-use crate::stress::calibration::{self, Calibration};
+use crate::detect::{overlay, DetectSettings, Found, PictureKind};
+use crate::picture::{self, Channel};
+use crate::pipeline::{self, Settings};
+use crate::stress::calibration::{Calibration, MeasureSettings};
 use crate::stress::inversion::Optics;
+use crate::stress::StressSettings;
 use anyhow::{bail, Context};
 use clap::Args;
 use photonet_sim::output;
@@ -62,8 +63,8 @@ pub struct DetectArgs {
     /// packing inside its container).
     #[arg(long, conflicts_with = "roi")]
     pub no_mask: bool,
-    /// Pixels next to the rim left out of each disk's G² (default: 2.5% of the smallest
-    /// class's diameter, at least 1 px).
+    /// Pixels next to the rim left out of each disk's G² (default: the calibration's with
+    /// --calibration, else 2.5% of the smallest class's diameter, at least 1 px).
     #[arg(long)]
     pub margin_px: Option<f64>,
     /// Two disks touch when their centres are closer than r_i + r_j + this, pixels (default:
@@ -93,17 +94,6 @@ pub struct DetectArgs {
     /// walls.csv get the fitted fn, ft.
     #[arg(long)]
     pub optics: Option<PathBuf>,
-}
-
-/// What a detection picture shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum PictureKind {
-    /// Guess from the histogram.
-    Auto,
-    /// Disks bright, gaps dark.
-    BrightField,
-    /// Dark background; disks glow faintly or show fringes.
-    Polarized,
 }
 
 /// Parses "MIN:MAX".
@@ -172,12 +162,6 @@ impl DetectArgs {
             None if self.no_mask => Region::Everything,
             None => Region::LargestCluster,
         };
-        let margin_px = self
-            .margin_px
-            .unwrap_or_else(|| detect::default_margin_px(&classes));
-        if !(margin_px >= 0.0 && margin_px.is_finite()) {
-            bail!("--margin-px {margin_px}: must be ≥ 0");
-        }
         let tol_px = self
             .contact_tol_px
             .unwrap_or_else(|| contacts::default_tol_px(&classes));
@@ -191,56 +175,46 @@ impl DetectArgs {
             bail!("--wall-tol-px {wall_tol_px}: must be ≥ 0");
         }
         let calibration = match &self.calibration {
-            Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .with_context(|| format!("{}: cannot read", path.display()))?;
-                let value: serde_json::Value = serde_json::from_str(&text)
-                    .with_context(|| format!("{}: not a calibration file", path.display()))?;
-                let model = value.get("model").and_then(|m| m.as_str()).unwrap_or("");
-                if model != calibration::MODEL {
-                    bail!(
-                        "{}: a calibration of another model (\"{model}\"); run photonet calibrate again",
-                        path.display(),
-                    );
-                }
-                let cal: Calibration = serde_json::from_value(value)
-                    .with_context(|| format!("{}: not a calibration file", path.display()))?;
-                let finite = [cal.alpha, cal.beta, cal.intercept]
-                    .iter()
-                    .all(|v| v.is_finite());
-                if !(cal.slope > 0.0 && cal.slope.is_finite() && finite) {
-                    bail!("{}: the calibration's slope must be > 0", path.display());
-                }
-                Some(cal)
-            }
+            Some(path) => Some(Calibration::load(path)?),
             None => None,
         };
         let optics = match &self.optics {
-            Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .with_context(|| format!("{}: cannot read", path.display()))?;
-                let optics: Optics = serde_json::from_str(&text)
-                    .with_context(|| format!("{}: not an optics file", path.display()))?;
-                if let Err(e) = optics.check() {
-                    bail!("{}: {e}", path.display());
-                }
-                Some(optics)
-            }
+            Some(path) => Some(Optics::load(path)?),
             None => None,
         };
+        // A calibration defines its measure: its margin unless another is asked for (refused
+        // then, as is another channel).
+        let stress_channel = self.stress_channel.unwrap_or(self.channel);
+        let margin_px = match (self.margin_px, &calibration) {
+            (Some(m), _) => m,
+            (None, Some(cal)) => cal.settings.margin_px,
+            (None, None) => {
+                crate::stress::default_margin_px(crate::detect::disks::smallest_diameter(&classes))
+            }
+        };
+        if !(margin_px >= 0.0 && margin_px.is_finite()) {
+            bail!("--margin-px {margin_px}: must be ≥ 0");
+        }
+        if let (Some(cal), Some(path)) = (&calibration, &self.calibration) {
+            cal.check_applies(path, &MeasureSettings::new(margin_px, stress_channel))?;
+        }
         Ok(Settings {
-            classes,
-            region,
-            foreground: Foreground::AboveBackground,
-            margin_px,
-            contacts: ContactRule {
-                tol_px,
-                wall_tol_px,
-                g2_min: self.contact_g2_min,
-                darkness_max: self.contact_darkness_max,
+            detect: DetectSettings {
+                classes,
+                region,
+                picture: self.picture,
+                contacts: ContactRule {
+                    tol_px,
+                    wall_tol_px,
+                    g2_min: self.contact_g2_min,
+                    darkness_max: self.contact_darkness_max,
+                },
             },
-            calibration,
-            optics,
+            stress: StressSettings {
+                margin_px,
+                calibration,
+                optics,
+            },
         })
     }
 }
@@ -360,11 +334,11 @@ fn process(
     settings: &Settings,
     inputs: &[PathBuf],
 ) -> anyhow::Result<(usize, usize)> {
-    let polar_image = input::read(polar)?;
-    let stress = input::channel(&polar_image, args.stress_channel.unwrap_or(args.channel));
+    let polar_image = picture::read(polar)?;
+    let stress = picture::channel(&polar_image, args.stress_channel.unwrap_or(args.channel));
     let detect_on = match bright {
         Some(b) => {
-            let image = input::read(b)?;
+            let image = picture::read(b)?;
             if (image.width(), image.height()) != (polar_image.width(), polar_image.height()) {
                 bail!(
                     "{} is {} × {} pixels but its bright-field image {} is {} × {}",
@@ -376,64 +350,48 @@ fn process(
                     image.height()
                 );
             }
-            input::channel(&image, args.channel)
+            picture::channel(&image, args.channel)
         }
-        None => input::channel(&polar_image, args.channel),
+        None => picture::channel(&polar_image, args.channel),
     };
-    let mut settings = settings.clone();
-    settings.foreground = match args.picture {
-        PictureKind::BrightField => Foreground::LocalMean,
-        PictureKind::Polarized => Foreground::AboveBackground,
-        PictureKind::Auto if bright.is_some() => Foreground::LocalMean,
-        PictureKind::Auto => Foreground::guess(&detect_on),
+    let describe = |found: &Found| {
+        let mut describe = serde_json::Map::new();
+        describe.insert("image".into(), json!(polar.display().to_string()));
+        describe.insert(
+            "bright_image".into(),
+            json!(bright.map(|b| b.display().to_string())),
+        );
+        describe.insert(
+            "detection".into(),
+            json!({
+                "radius_px": settings.detect.classes.iter().map(|c| [c.min, c.max]).collect::<Vec<_>>(),
+                "channel": args.channel,
+                "stress_channel": args.stress_channel.unwrap_or(args.channel),
+                "foreground": found.foreground,
+                "margin_px": settings.stress.margin_px,
+                "contacts": found.rule,
+                "calibration": args.calibration.as_ref().map(|p| p.display().to_string()),
+                "optics": settings.stress.optics,
+            }),
+        );
+        describe
     };
-    if settings.foreground == Foreground::LocalMean && settings.contacts.darkness_max.is_none() {
-        settings.contacts.darkness_max = Some(contacts::DEFAULT_DARKNESS_MAX);
-    }
-    let settings = &settings;
-    let mut describe = serde_json::Map::new();
-    describe.insert("image".into(), json!(polar.display().to_string()));
-    describe.insert(
-        "bright_image".into(),
-        json!(bright.map(|b| b.display().to_string())),
-    );
-    describe.insert(
-        "detection".into(),
-        json!({
-            "radius_px": settings.classes.iter().map(|c| [c.min, c.max]).collect::<Vec<_>>(),
-            "channel": args.channel,
-            "stress_channel": args.stress_channel.unwrap_or(args.channel),
-            "foreground": settings.foreground,
-            "margin_px": settings.margin_px,
-            "contacts": settings.contacts,
-            "calibration": args.calibration.as_ref().map(|p| p.display().to_string()),
-            "optics": settings.optics,
-        }),
-    );
-    let analysed = detect::analyse(&detect_on, &stress, settings, describe)
+    let analysed = pipeline::analyse(&detect_on, &stress, bright.is_some(), settings, describe)
         .with_context(|| polar.display().to_string())?;
     let out = OutputDir::new(target, inputs, "detect")?;
-    analysed
-        .frame
-        .write(&out.path().join("frame"))
-        .context("cannot write the frame")?;
-    // The frame's files go to the top of the folder, beside the overlay.
-    for entry in std::fs::read_dir(out.path().join("frame"))? {
-        let entry = entry?;
-        std::fs::rename(entry.path(), out.path().join(entry.file_name()))?;
-    }
-    std::fs::remove_dir(out.path().join("frame"))?;
-    write_rejected(&analysed.detection, &out.path().join("rejected.csv"))?;
+    analysed.frame.write_files(out.path())?;
+    let found = &analysed.found;
+    write_rejected(&found.detection, &out.path().join("rejected.csv"))?;
     overlay::draw(
         &detect_on,
-        &analysed.detection,
-        &analysed.contacts,
+        &found.detection,
+        &found.contacts,
         &analysed.frame.meta.domain,
     )
     .save(out.path().join("overlay.png"))
     .context("cannot write overlay.png")?;
     out.commit()?;
-    Ok((analysed.detection.disks.len(), analysed.contacts.len()))
+    Ok((found.detection.disks.len(), found.contacts.len()))
 }
 
 /// Writes the circles left out, with the reason, as CSV (x, y, r in pixels).

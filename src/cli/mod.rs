@@ -13,6 +13,7 @@ mod progress;
 mod render;
 mod simulate;
 mod validate;
+mod values;
 
 use clap::{Parser, Subcommand};
 

@@ -1,6 +1,6 @@
 //! `photonet validate`: the image pipeline against rendered packings with known truth.
 
-use crate::detect::validate::{self, Case, Metrics};
+use crate::validation::{self as validate, Case, Metrics};
 use anyhow::Context;
 use clap::Args;
 use rayon::prelude::*;

@@ -4,7 +4,7 @@
 use super::disks::{close_pairs, Disk, RadiusRange};
 use super::hough::Circle;
 use crate::frame::{Domain, Wall};
-use crate::stress::g2::GreyImage;
+use crate::picture::GreyImage;
 
 /// The default contact tolerance, pixels: 2% of the smallest class's diameter, at least
 /// 1.5 px. Geometry alone cannot tell a contact from a gap narrower than the measurement error
@@ -103,7 +103,7 @@ pub struct Contact {
     pub i: usize,
     /// Second disk.
     pub j: usize,
-    /// Contact point, pixels: on the centre line, halfway across the gap (or overlap).
+    /// Contact point, pixels ([`crate::layout::halfway`]).
     pub x: f64,
     /// Contact point, pixels.
     pub y: f64,
@@ -129,9 +129,7 @@ pub fn contacts(
     .into_iter()
     .filter_map(|(i, j)| {
         let (a, b) = (circles[i], circles[j]);
-        let d = (b.x - a.x).hypot(b.y - a.y);
-        let along = a.r + 0.5 * (d - a.r - b.r);
-        let (x, y) = (a.x + along * (b.x - a.x) / d, a.y + along * (b.y - a.y) / d);
+        let [x, y] = crate::layout::halfway([a.x, a.y, a.r], [b.x, b.y, b.r]);
         let g2 = stress
             .mean_g2_within(x, y, 0.2 * a.r.min(b.r))
             .unwrap_or(0.0);

@@ -3,7 +3,7 @@
 
 use super::hough::{self, Circle, Foreground};
 use super::refine::{self, Refined};
-use crate::stress::g2::GreyImage;
+use crate::picture::GreyImage;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -233,7 +233,7 @@ pub fn detect(
     classes: &[RadiusRange],
     region: Region,
     foreground: Foreground,
-) -> anyhow::Result<Detection> {
+) -> Result<Detection, super::DetectError> {
     let mut candidates: Vec<(Circle, usize)> = Vec::new();
     for (k, class) in classes.iter().enumerate() {
         candidates.extend(

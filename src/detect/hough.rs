@@ -30,8 +30,7 @@
 //! everything brighter than the dark background: the disks must glow (light leaking through
 //! the polarizers, or fringes); disks that show nothing cannot be found.
 
-use crate::stress::g2::GreyImage;
-use anyhow::Context;
+use crate::picture::GreyImage;
 use opencv::core::{self, Mat, Vector};
 use opencv::imgproc;
 use opencv::prelude::*;
@@ -212,7 +211,7 @@ pub fn find_circles(
     r_min: f64,
     r_max: f64,
     foreground: Foreground,
-) -> anyhow::Result<Vec<Circle>> {
+) -> Result<Vec<Circle>, super::DetectError> {
     let scale = (r_min / COARSE_RADIUS_PX).floor().max(1.0);
     let run = || -> opencv::Result<Vec<Circle>> {
         let full =
@@ -279,5 +278,5 @@ pub fn find_circles(
             })
             .collect())
     };
-    run().context("OpenCV HoughCircles failed")
+    Ok(run()?)
 }

@@ -3,7 +3,7 @@
 use super::contacts::Contact;
 use super::disks::{Detection, Rejection};
 use crate::frame::Domain;
-use crate::stress::g2::GreyImage;
+use crate::picture::GreyImage;
 use image::{Rgb, RgbImage};
 use imageproc::drawing::{draw_hollow_circle_mut, draw_hollow_rect_mut, draw_line_segment_mut};
 use imageproc::rect::Rect;

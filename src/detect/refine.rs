@@ -13,7 +13,7 @@
 //! 3 × 3 solves use nalgebra.
 
 use super::hough::Circle;
-use crate::stress::g2::GreyImage;
+use crate::picture::GreyImage;
 use nalgebra::{Matrix3, Vector3};
 
 /// A refined circle and how well the image supports it.

@@ -29,6 +29,9 @@
 //! linear range, and the Spearman rank correlation of x and y measured there.
 
 use crate::analysis::fit::LinearFit;
+use crate::picture::Channel;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
 
 /// Bins of equal count.
 pub const BINS: usize = 10;
@@ -71,11 +74,99 @@ pub struct DiskSample {
     pub radius_px: f64,
 }
 
+/// The gradient stencil of G² ([`crate::stress::g2`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Stencil {
+    /// The mean of the squared differences along the two axes and the two diagonals.
+    FourDirection,
+}
+
+/// How a disk's G² is shared among its contacts ([`crate::stress::shares`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SharesRule {
+    /// Each pixel to the contact point nearest to it.
+    NearestContact,
+}
+
+/// Everything the measure of a disk depends on besides its pixels: a calibration applies only
+/// where these are the same.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MeasureSettings {
+    /// Pixels next to the rim left out of each disk's G².
+    pub margin_px: f64,
+    /// The channel of the stress picture.
+    pub channel: Channel,
+    /// The gradient stencil.
+    pub stencil: Stencil,
+    /// The rule that shares G² among the contacts.
+    pub shares: SharesRule,
+}
+
+impl MeasureSettings {
+    /// This version's stencil and shares rule with `margin_px` and `channel`.
+    pub fn new(margin_px: f64, channel: Channel) -> MeasureSettings {
+        MeasureSettings {
+            margin_px,
+            channel,
+            stencil: Stencil::FourDirection,
+            shares: SharesRule::NearestContact,
+        }
+    }
+}
+
+/// Why a calibration file cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrationError {
+    /// The file cannot be read.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// Not a calibration, or one with bad values.
+    #[error("{path}: not a calibration file: {message}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// Written by another version: another model, or no record of its settings.
+    #[error("{path}: a calibration of another version ({what}); run photonet calibrate again")]
+    Outdated {
+        /// The file.
+        path: PathBuf,
+        /// What differs.
+        what: String,
+    },
+    /// Made with other settings than those it would be applied with.
+    #[error(
+        "{path} was made with {setting} = {made}, but this run uses {used}: use the same \
+         setting or calibrate again"
+    )]
+    Mismatch {
+        /// The file.
+        path: PathBuf,
+        /// The setting's name.
+        setting: &'static str,
+        /// Its value in the calibration.
+        made: String,
+        /// Its value in this run.
+        used: String,
+    },
+}
+
 /// The fitted calibration: (r^β Σ_c S_c^α)^γ = slope · F + intercept in its linear range.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Calibration {
     /// The relation, in words (must be [`MODEL`]).
     pub model: String,
+    /// The settings the measure was computed with.
+    pub settings: MeasureSettings,
     /// α, the exponent of each contact's share.
     pub alpha: f64,
     /// β, the exponent of the radius.
@@ -101,6 +192,87 @@ pub const MODEL: &str = "(r^beta * sum over contacts c of S_c^alpha)^gamma = slo
 intercept, S_c the G2 summed over the disk's pixels nearest contact c, r the radius in px";
 
 impl Calibration {
+    /// Reads a calibration file written by `photonet calibrate`, refusing one of another model
+    /// or version, or with a slope that is not positive or values that are not finite.
+    pub fn load(path: &Path) -> Result<Calibration, CalibrationError> {
+        let text = std::fs::read_to_string(path).map_err(|source| CalibrationError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let invalid = |message: String| CalibrationError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        };
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| invalid(e.to_string()))?;
+        let model = value.get("model").and_then(|m| m.as_str()).unwrap_or("");
+        let outdated = |what: String| CalibrationError::Outdated {
+            path: path.to_path_buf(),
+            what,
+        };
+        if model != MODEL {
+            return Err(outdated(format!("model \"{model}\"")));
+        }
+        if value.get("settings").is_none() {
+            return Err(outdated("no record of its G² settings".to_string()));
+        }
+        let cal: Calibration = serde_json::from_value(value).map_err(|e| invalid(e.to_string()))?;
+        let finite = [
+            cal.alpha,
+            cal.beta,
+            cal.gamma,
+            cal.intercept,
+            cal.settings.margin_px,
+        ]
+        .iter()
+        .all(|v| v.is_finite());
+        if !(cal.slope > 0.0 && cal.slope.is_finite() && finite) {
+            return Err(invalid(
+                "the slope must be > 0 and every value finite".to_string(),
+            ));
+        }
+        Ok(cal)
+    }
+
+    /// Refuses to apply this calibration (read from `path`) to a measure computed with `used`.
+    pub fn check_applies(
+        &self,
+        path: &Path,
+        used: &MeasureSettings,
+    ) -> Result<(), CalibrationError> {
+        let made = &self.settings;
+        let mismatch = |setting, made: String, used: String| {
+            Err(CalibrationError::Mismatch {
+                path: path.to_path_buf(),
+                setting,
+                made,
+                used,
+            })
+        };
+        if (made.margin_px - used.margin_px).abs() > 1e-9 {
+            return mismatch(
+                "margin_px",
+                made.margin_px.to_string(),
+                used.margin_px.to_string(),
+            );
+        }
+        if made.channel != used.channel {
+            return mismatch(
+                "channel",
+                format!("{:?}", made.channel).to_lowercase(),
+                format!("{:?}", used.channel).to_lowercase(),
+            );
+        }
+        if made.stencil != used.stencil || made.shares != used.shares {
+            return mismatch(
+                "stencil and shares rule",
+                format!("{:?}/{:?}", made.stencil, made.shares),
+                format!("{:?}/{:?}", used.stencil, used.shares),
+            );
+        }
+        Ok(())
+    }
+
     /// The force of a disk of radius `radius_px` with these contact shares, extrapolated beyond
     /// the linear range, with whether it lies beyond saturation.
     pub fn force(&self, shares: &[f64], radius_px: f64) -> (f64, bool) {
@@ -140,8 +312,8 @@ fn ranks(values: &[f64]) -> Vec<f64> {
     rank
 }
 
-/// Spearman's rank correlation: Pearson's correlation of the ranks. Written here because none of
-/// the project's statistics crates offers it.
+/// Spearman's rank correlation: Pearson's correlation of the ranks. The ranks are written here
+/// because statrs's (`OrderStatistics::ranks`) panics on a NaN, where these sort it last.
 ///
 /// ```
 /// # use photonet::stress::calibration::spearman;
@@ -162,8 +334,9 @@ fn pearson(ra: &[f64], rb: &[f64]) -> f64 {
     cov / (va * vb).sqrt()
 }
 
-/// Calibrates from disks of known force; `None` with fewer than 3 samples per bin.
-pub fn calibrate(disks: &[DiskSample]) -> Option<Calibration> {
+/// Calibrates from disks of known force, measured with `settings`; `None` with fewer than 3
+/// samples per bin.
+pub fn calibrate(disks: &[DiskSample], settings: MeasureSettings) -> Option<Calibration> {
     if disks.len() < 3 * BINS {
         return None;
     }
@@ -207,6 +380,7 @@ pub fn calibrate(disks: &[DiskSample]) -> Option<Calibration> {
         alpha,
         beta,
         gamma,
+        settings,
     )
 }
 
@@ -250,7 +424,13 @@ fn bin_means(bins: &[&[(f64, f64)]]) -> (Vec<f64>, Vec<f64>) {
 
 /// The calibration of the measure with exponents `alpha`, `beta` and `gamma` from its samples
 /// sorted by F: its linear range and the line fitted there.
-fn fit(sorted: &[(f64, f64)], alpha: f64, beta: f64, gamma: f64) -> Option<Calibration> {
+fn fit(
+    sorted: &[(f64, f64)],
+    alpha: f64,
+    beta: f64,
+    gamma: f64,
+    settings: MeasureSettings,
+) -> Option<Calibration> {
     let bins = bins(sorted);
     let (bf, bg) = bin_means(&bins);
     // Standard error of each bin's mean y.
@@ -280,6 +460,7 @@ fn fit(sorted: &[(f64, f64)], alpha: f64, beta: f64, gamma: f64) -> Option<Calib
     let fit = LinearFit::new(&force, &y)?;
     Some(Calibration {
         model: MODEL.to_string(),
+        settings,
         alpha,
         beta,
         gamma,
@@ -296,6 +477,46 @@ fn fit(sorted: &[(f64, f64)], alpha: f64, beta: f64, gamma: f64) -> Option<Calib
 mod tests {
     use super::*;
 
+    fn settings() -> MeasureSettings {
+        MeasureSettings::new(1.0, Channel::Gray)
+    }
+
+    #[test]
+    fn a_calibration_is_refused_where_its_settings_differ_or_it_is_of_another_version() {
+        let samples: Vec<DiskSample> = (1..=60)
+            .map(|k| DiskSample {
+                force: k as f64,
+                shares: vec![2.0 * k as f64],
+                radius_px: 10.0,
+            })
+            .collect();
+        let cal = calibrate(&samples, settings()).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("calibration.json");
+        std::fs::write(&path, serde_json::to_string(&cal).unwrap()).unwrap();
+        let read = Calibration::load(&path).unwrap();
+        assert!(read.check_applies(&path, &settings()).is_ok());
+        let err = read
+            .check_applies(&path, &MeasureSettings::new(3.0, Channel::Gray))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("margin_px = 1, but this run uses 3"), "{err}");
+        let err = read
+            .check_applies(&path, &MeasureSettings::new(1.0, Channel::Green))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("channel = gray, but this run uses green"),
+            "{err}"
+        );
+        // A file of the version before settings were recorded.
+        let mut old = serde_json::to_value(&cal).unwrap();
+        old.as_object_mut().unwrap().remove("settings");
+        std::fs::write(&path, old.to_string()).unwrap();
+        let err = Calibration::load(&path).unwrap_err().to_string();
+        assert!(err.contains("no record of its G² settings"), "{err}");
+    }
+
     /// A relation linear up to x = 6 and flat above is split there.
     #[test]
     fn finds_the_saturation_of_a_clipped_line() {
@@ -309,7 +530,7 @@ mod tests {
                 }
             })
             .collect();
-        let c = calibrate(&samples).unwrap();
+        let c = calibrate(&samples, settings()).unwrap();
         assert_eq!((c.alpha, c.beta, c.gamma), (1.0, 0.0, 1.0));
         assert!((c.slope - 2.0).abs() < 1e-9 && (c.intercept - 0.1).abs() < 1e-9);
         let sat = c.saturation.unwrap();
@@ -336,7 +557,7 @@ mod tests {
                 }
             })
             .collect();
-        let c = calibrate(&samples).unwrap();
+        let c = calibrate(&samples, settings()).unwrap();
         assert_eq!((c.alpha, c.beta, c.gamma), (0.5, 0.0, 1.0));
         assert!((c.slope - 5f64.sqrt()).abs() < 1e-9 && c.intercept.abs() < 1e-9);
         let force: Vec<f64> = samples.iter().map(|d| d.force).collect();
@@ -357,7 +578,7 @@ mod tests {
                 radius_px: 10.0,
             })
             .collect();
-        let c = calibrate(&samples).unwrap();
+        let c = calibrate(&samples, settings()).unwrap();
         assert_eq!((c.alpha, c.gamma), (1.0, 2.0));
         assert_eq!(c.saturation, None);
         assert!((c.slope - 0.09).abs() < 1e-9 && c.intercept.abs() < 1e-9);
@@ -378,12 +599,12 @@ mod tests {
             }
         };
         let plain: Vec<DiskSample> = (0..120).map(|k| sample(k, false)).collect();
-        let c = calibrate(&plain).unwrap();
+        let c = calibrate(&plain, settings()).unwrap();
         assert_eq!((c.alpha, c.beta), (1.0, 0.0));
         assert!((c.slope - 3.0).abs() < 1e-9 && c.intercept.abs() < 1e-12);
         assert!((c.force(&[6.0], 14.0).0 - 2.0).abs() < 1e-9);
         let inflated: Vec<DiskSample> = (0..120).map(|k| sample(k, true)).collect();
-        let c = calibrate(&inflated).unwrap();
+        let c = calibrate(&inflated, settings()).unwrap();
         assert_eq!((c.alpha, c.beta), (1.0, 0.5));
         assert!((c.spearman - 1.0).abs() < 1e-12);
     }

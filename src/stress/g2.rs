@@ -2,29 +2,9 @@
 //! Veje, PRL 82, 5241 (1999)): the fringe density grows with the load, and so does the mean
 //! squared intensity gradient over the disk.
 
-use std::path::Path;
-
-/// A grey image with intensities as fractions of full scale (0 … 1), row-major.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GreyImage {
-    /// Width, pixels.
-    pub width: usize,
-    /// Height, pixels.
-    pub height: usize,
-    /// Intensities.
-    pub data: Vec<f32>,
-}
+use crate::picture::GreyImage;
 
 impl GreyImage {
-    /// Reads the grey level (the luminance of a colour picture) of the image at `path`.
-    pub fn read(path: &Path) -> anyhow::Result<GreyImage> {
-        let image = crate::detect::input::read(path)?;
-        Ok(crate::detect::input::channel(
-            &image,
-            crate::detect::input::Channel::Gray,
-        ))
-    }
-
     fn at(&self, col: usize, row: usize) -> f64 {
         self.data[row * self.width + col] as f64
     }
@@ -38,7 +18,7 @@ impl GreyImage {
     /// (full scale)² per pixel²; for a smooth field it is ½|∇I|².
     ///
     /// ```
-    /// # use photonet::stress::g2::GreyImage;
+    /// # use photonet::picture::GreyImage;
     /// // A ramp of slope a = 0.01 per pixel along x: G² = a²/2.
     /// let (w, h) = (5, 5);
     /// let data = (0..w * h).map(|k| 0.01 * (k % w) as f32).collect();
@@ -55,15 +35,6 @@ impl GreyImage {
             + diag(self.at(i + 1, j - 1), self.at(i - 1, j + 1)))
     }
 
-    /// Whether the disk of radius `radius` at (x, y) lies wholly inside the image, away from
-    /// its border pixels (where the stencil is not defined).
-    pub fn holds_disk(&self, x: f64, y: f64, radius: f64) -> bool {
-        x - radius >= 1.0
-            && y - radius >= 1.0
-            && x + radius <= (self.width - 1) as f64
-            && y + radius <= (self.height - 1) as f64
-    }
-
     /// The mean of the stencil over the pixels whose centres lie within `reach` of (x, y) and
     /// inside the image (the part of a disk cut by the image edge that shows); `None` without
     /// such a pixel.
@@ -74,29 +45,6 @@ impl GreyImage {
             count += 1;
         }
         (count > 0).then(|| sum / count as f64)
-    }
-
-    /// The pixels (col, row) away from the image's border whose centres lie within `reach` of
-    /// (x, y); none for a reach that is not positive.
-    pub fn pixels_within(
-        &self,
-        x: f64,
-        y: f64,
-        reach: f64,
-    ) -> impl Iterator<Item = (usize, usize)> + '_ {
-        let reach = if reach > 0.0 { reach } else { 0.0 };
-        let last_col = (self.width - 2) as f64;
-        let last_row = (self.height - 2) as f64;
-        let c0 = (x - reach - 0.5).floor().clamp(1.0, last_col) as usize;
-        let c1 = (x + reach - 0.5).ceil().clamp(1.0, last_col) as usize;
-        let r0 = (y - reach - 0.5).floor().clamp(1.0, last_row) as usize;
-        let r1 = (y + reach - 0.5).ceil().clamp(1.0, last_row) as usize;
-        (r0..=r1)
-            .flat_map(move |row| (c0..=c1).map(move |col| (col, row)))
-            .filter(move |&(col, row)| {
-                let (dx, dy) = (col as f64 + 0.5 - x, row as f64 + 0.5 - y);
-                reach > 0.0 && dx * dx + dy * dy <= reach * reach
-            })
     }
 }
 

@@ -19,12 +19,13 @@
 //! crate does photoelastic inversion, and these bounded 3–20 parameter problems need only
 //! nalgebra's Cholesky solve.
 
-use super::g2::GreyImage;
+use crate::picture::GreyImage;
 use nalgebra::{DMatrix, DVector};
 use photonet_sim::render::camera::{Camera, Polariscope};
 use photonet_sim::render::stress::{principal_difference, DiskLoads, Load};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
 
 /// The optics and camera as the inversion needs them, in pixel units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -62,6 +63,20 @@ impl Optics {
         }
     }
 
+    /// Reads an optics file (optics.json, as `photonet render` writes it) and checks it.
+    pub fn load(path: &Path) -> Result<Optics, OpticsError> {
+        let invalid = |message: String| OpticsError {
+            path: path.to_path_buf(),
+            message,
+        };
+        let text =
+            std::fs::read_to_string(path).map_err(|e| invalid(format!("cannot read: {e}")))?;
+        let optics: Optics =
+            serde_json::from_str(&text).map_err(|e| invalid(format!("not an optics file: {e}")))?;
+        optics.check().map_err(invalid)?;
+        Ok(optics)
+    }
+
     /// Checks every field; the message names it.
     pub fn check(&self) -> Result<(), String> {
         if !(self.fringe_value_px > 0.0 && self.fringe_value_px.is_finite()) {
@@ -95,6 +110,16 @@ impl Optics {
         }
         Ok(())
     }
+}
+
+/// An optics file that cannot be used.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct OpticsError {
+    /// The file.
+    pub path: PathBuf,
+    /// What is wrong.
+    pub message: String,
 }
 
 /// The fitted loads of one disk, in the order of its contact points.

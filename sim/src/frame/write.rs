@@ -19,7 +19,9 @@ impl Frame {
         Ok(())
     }
 
-    fn write_files(&self, dir: &Path) -> Result<(), FrameError> {
+    /// Writes the frame's files into the existing folder `dir` (one the caller stages and
+    /// puts in place itself, as [`Frame::write`] does).
+    pub fn write_files(&self, dir: &Path) -> Result<(), FrameError> {
         let meta_path = dir.join(files::META);
         let json = serde_json::to_string_pretty(&self.meta).map_err(|source| FrameError::Json {
             path: meta_path.clone(),

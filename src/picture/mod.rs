@@ -1,11 +1,62 @@
-//! Reading pictures: PNG, JPEG or TIFF, 8 or 16 bits, grey or colour, one channel at a time.
+//! Pictures: decoding PNG, JPEG and TIFF files (8 or 16 bits, grey or colour, the format sniffed
+//! from the bytes, not the name) into grey images of one channel, intensities as fractions of
+//! full scale. Detection, the stress measures and the readers of rendered pictures all start here.
 
-use crate::stress::g2::GreyImage;
 use image::DynamicImage;
 use std::path::{Path, PathBuf};
 
+/// A grey image with intensities as fractions of full scale (0 … 1), row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GreyImage {
+    /// Width, pixels.
+    pub width: usize,
+    /// Height, pixels.
+    pub height: usize,
+    /// Intensities.
+    pub data: Vec<f32>,
+}
+
+impl GreyImage {
+    /// Reads the grey level (the luminance of a colour picture) of the picture at `path`.
+    pub fn read(path: &Path) -> Result<GreyImage, PictureError> {
+        Ok(channel(&read(path)?, Channel::Gray))
+    }
+
+    /// Whether the disk of radius `radius` at (x, y) lies wholly inside the image, away from
+    /// its border pixels (where the stencil is not defined).
+    pub fn holds_disk(&self, x: f64, y: f64, radius: f64) -> bool {
+        x - radius >= 1.0
+            && y - radius >= 1.0
+            && x + radius <= (self.width - 1) as f64
+            && y + radius <= (self.height - 1) as f64
+    }
+
+    /// The pixels (col, row) away from the image's border whose centres lie within `reach` of
+    /// (x, y); none for a reach that is not positive.
+    pub fn pixels_within(
+        &self,
+        x: f64,
+        y: f64,
+        reach: f64,
+    ) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let reach = if reach > 0.0 { reach } else { 0.0 };
+        let last_col = (self.width - 2) as f64;
+        let last_row = (self.height - 2) as f64;
+        let c0 = (x - reach - 0.5).floor().clamp(1.0, last_col) as usize;
+        let c1 = (x + reach - 0.5).ceil().clamp(1.0, last_col) as usize;
+        let r0 = (y - reach - 0.5).floor().clamp(1.0, last_row) as usize;
+        let r1 = (y + reach - 0.5).ceil().clamp(1.0, last_row) as usize;
+        (r0..=r1)
+            .flat_map(move |row| (c0..=c1).map(move |col| (col, row)))
+            .filter(move |&(col, row)| {
+                let (dx, dy) = (col as f64 + 0.5 - x, row as f64 + 0.5 - y);
+                reach > 0.0 && dx * dx + dy * dy <= reach * reach
+            })
+    }
+}
+
 /// Which channel of a picture to use.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Channel {
     /// The luminance (Rec. 709 weights) of a colour picture, or a grey picture itself.

@@ -8,14 +8,18 @@
 //! A detected disk matches the true disk nearest to it when their centres are closer than half
 //! the true radius; each true disk is matched at most once.
 
-use super::disks::{RadiusRange, Region};
-use super::{analyse, Analysed, Settings};
 use crate::analysis::network::{Network, SpanRule};
 use crate::analysis::sweep::{self, Levels};
+use crate::detect::contacts::{self, ContactRule};
+use crate::detect::disks::{RadiusRange, Region};
+use crate::detect::{DetectSettings, PictureKind};
 use crate::frame::Frame;
-use crate::stress::calibration::{self, Calibration, DiskSample};
-use crate::stress::g2::GreyImage;
+use crate::picture::Channel;
+use crate::picture::GreyImage;
+use crate::pipeline::{self, analyse, Analysed, Settings};
+use crate::stress::calibration::{self, Calibration, DiskSample, MeasureSettings};
 use crate::stress::inversion::Optics;
+use crate::stress::StressSettings;
 use anyhow::Context;
 use photonet_sim::params::{NamedSystem, Params};
 use photonet_sim::protocol::{Observer, Run, SimError};
@@ -188,21 +192,26 @@ pub fn classes(case: &Case) -> Vec<RadiusRange> {
 /// The pipeline's settings for a case.
 pub fn settings(case: &Case, calibration: Option<Calibration>, optics: Option<Optics>) -> Settings {
     let classes = classes(case);
+    let smallest = crate::detect::disks::smallest_diameter(&classes);
     Settings {
-        classes: classes.clone(),
-        region: Region::LargestCluster,
-        foreground: super::hough::Foreground::LocalMean,
-        margin_px: case
-            .margin_px
-            .unwrap_or_else(|| super::default_margin_px(&classes)),
-        contacts: super::contacts::ContactRule {
-            tol_px: super::contacts::default_tol_px(&classes),
-            wall_tol_px: super::contacts::default_wall_tol_px(&classes),
-            g2_min: None,
-            darkness_max: Some(super::contacts::DEFAULT_DARKNESS_MAX),
+        detect: DetectSettings {
+            classes: classes.clone(),
+            region: Region::LargestCluster,
+            picture: PictureKind::BrightField,
+            contacts: ContactRule {
+                tol_px: contacts::default_tol_px(&classes),
+                wall_tol_px: contacts::default_wall_tol_px(&classes),
+                g2_min: None,
+                darkness_max: Some(contacts::DEFAULT_DARKNESS_MAX),
+            },
         },
-        calibration,
-        optics,
+        stress: StressSettings {
+            margin_px: case
+                .margin_px
+                .unwrap_or_else(|| crate::stress::default_margin_px(smallest)),
+            calibration,
+            optics,
+        },
     }
 }
 
@@ -246,10 +255,10 @@ impl Trial {
                 .save(dir.join(name))
                 .with_context(|| format!("cannot write {name} in {}", dir.display()))?;
         }
-        super::overlay::draw(
+        crate::detect::overlay::draw(
             &self.bright,
-            &self.analysed.detection,
-            &self.analysed.contacts,
+            &self.analysed.found.detection,
+            &self.analysed.found.contacts,
             &self.analysed.frame.meta.domain,
         )
         .save(dir.join("overlay.png"))
@@ -274,8 +283,9 @@ pub fn render_and_analyse(
     let analysed = analyse(
         &bright,
         &polar,
+        true,
         &settings(case, calibration, None),
-        Default::default(),
+        |_| Default::default(),
     )?;
     Ok(Trial {
         truth: r.truth,
@@ -290,6 +300,7 @@ pub fn match_disks(truth: &Frame, analysed: &Analysed) -> Vec<Option<usize>> {
     let p = &truth.particles;
     let mut taken = vec![false; p.len()];
     analysed
+        .found
         .detection
         .disks
         .iter()
@@ -349,15 +360,16 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         .enumerate()
         .filter_map(|(d, m)| {
             let k = (*m)?;
-            let disk = &analysed.detection.disks[d];
+            let disk = &analysed.found.detection.disks[d];
             (!disk.edge).then(|| DiskSample {
                 force: truth.particles.force[k],
-                shares: analysed.shares[d].sums.clone(),
+                shares: analysed.forces.shares[d].sums.clone(),
                 radius_px: disk.circle.r,
             })
         })
         .collect();
-    let cal = calibration::calibrate(&samples)
+    let margin_px = settings(case, None, None).stress.margin_px;
+    let cal = calibration::calibrate(&samples, MeasureSettings::new(margin_px, Channel::Gray))
         .context("too few matched disks to calibrate G² on the first packing")?;
 
     let test = packing(
@@ -372,20 +384,20 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
     }
     // The same detection with the contact forces fitted under the camera's optics.
     let optics = Optics::of_camera(&camera(case, &test)?);
-    let mut fitted_frame = trial.analysed.frame.clone();
-    let fits = super::fit_forces(
+    let fitted = pipeline::measure(
+        trial.analysed.found.clone(),
         &trial.polar,
-        &trial.analysed.detection,
-        &mut fitted_frame,
-        settings(case, None, None).margin_px,
-        &optics,
+        &settings(case, Some(cal.clone()), Some(optics)).stress,
+        Default::default(),
     );
+    let fitted_frame = fitted.frame;
+    let fits = fitted.forces.fits.unwrap_or_default();
     let Trial {
         truth, analysed, ..
     } = trial;
     let matches = match_disks(&truth, &analysed);
     let p = &truth.particles;
-    let disks = &analysed.detection.disks;
+    let disks = &analysed.found.detection.disks;
     let matched = matches.iter().flatten().count();
     let (mut centre2, mut radius2, mut radius1) = (0.0, 0.0, 0.0);
     for (d, m) in matches.iter().enumerate() {
@@ -404,7 +416,11 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
             let f = p.force[k];
             (!disks[d].edge && f >= cal.linear_range[0] && f <= cal.linear_range[1]).then(|| {
                 let r = disks[d].circle.r;
-                (f, analysed.frame.particles.force[d], analysed.g2[d] * r * r)
+                (
+                    f,
+                    analysed.frame.particles.force[d],
+                    analysed.forces.g2[d] * r * r,
+                )
             })
         })
         .collect();
@@ -445,6 +461,7 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         .filter(|(i, j)| matched_truth[*i] && matched_truth[*j])
         .collect();
     let found: HashSet<(usize, usize)> = analysed
+        .found
         .contacts
         .iter()
         .filter_map(|c| {

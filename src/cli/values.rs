@@ -1,0 +1,49 @@
+//! Command-line spellings of the library's enums: clap stays at the edge, the library types
+//! carry no clap derive.
+
+use crate::analysis::network::SpanRule;
+use crate::detect::PictureKind;
+use crate::picture::Channel;
+use crate::synthetic::ForceModel;
+use clap::builder::PossibleValue;
+
+/// Implements [`clap::ValueEnum`] for a library enum: each variant with its spelling and help.
+macro_rules! value_enum {
+    ($ty:ident { $($variant:ident => $name:literal : $help:literal),+ $(,)? }) => {
+        impl clap::ValueEnum for $ty {
+            fn value_variants<'a>() -> &'a [Self] {
+                &[$($ty::$variant),+]
+            }
+            fn to_possible_value(&self) -> Option<PossibleValue> {
+                Some(match self {
+                    $($ty::$variant => PossibleValue::new($name).help($help)),+
+                })
+            }
+        }
+    };
+}
+
+value_enum!(Channel {
+    Gray => "gray": "The luminance (Rec. 709 weights) of a colour picture, or a grey picture itself",
+    Red => "red": "Red",
+    Green => "green": "Green",
+    Blue => "blue": "Blue",
+});
+
+value_enum!(SpanRule {
+    Any => "any": "Left to right or bottom to top",
+    X => "x": "Left to right",
+    Y => "y": "Bottom to top",
+    Both => "both": "Left to right and bottom to top",
+});
+
+value_enum!(ForceModel {
+    Site => "site": "Independent Exp(1) per particle: random site percolation",
+    Contact => "contact": "Independent Exp(1) per contact, each particle's force the sum over its contacts",
+});
+
+value_enum!(PictureKind {
+    Auto => "auto": "Guess from the histogram (bright-field for a --bright partner)",
+    BrightField => "bright-field": "Disks bright, gaps dark",
+    Polarized => "polarized": "Dark background; disks glow faintly or show fringes",
+});
