@@ -484,11 +484,11 @@ fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
     let bad = tmp.path().join("bad_optics.json");
     let mut optics: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("optics.json")).unwrap()).unwrap();
-    optics["fringe_value_px"] = (-1.0).into();
+    optics["fringe_value"] = (-1.0).into();
     std::fs::write(&bad, optics.to_string()).unwrap();
     let refused = tmp.path().join("refused");
     let out = detect(&bad, &refused);
-    assert_refused(&out, "bad_optics.json", "fringe_value_px", &refused);
+    assert_refused(&out, "bad_optics.json", "fringe_value", &refused);
 }
 
 #[test]

@@ -4,6 +4,7 @@ use photonet_sim::frame::{
     Contacts, Domain, Frame, FrameMeta, Particles, Source, Units, Wall, WallContacts,
 };
 use photonet_sim::render::camera::{render, Camera};
+use photonet_sim::render::optics::Optics;
 use photonet_sim::render::stress::{principal_difference, DiskLoads, Load};
 use rand::{Rng, SeedableRng};
 use std::f64::consts::PI;
@@ -36,17 +37,20 @@ fn brazilian(d: f64, force: f64) -> Frame {
 fn ideal(px_per_d: f64, fringe_value: f64) -> Camera {
     Camera {
         px_per_d,
-        supersample: 1,
-        blur_px: 0.0,
-        fringe_value,
-        light_leak: 0.0,
-        background: 0.0,
+        optics: Optics {
+            supersample: 1,
+            blur_px: 0.0,
+            fringe_value,
+            light_leak: 0.0,
+            background: 0.0,
+            intensity: 1.0,
+            ..Camera::DEFAULT.optics
+        },
         lighting_gradient: 0.0,
         read_noise: 0.0,
         full_well: 0.0,
-        intensity: 1.0,
         margin: 0.0,
-        ..Camera::default()
+        ..Camera::DEFAULT
     }
 }
 
@@ -255,9 +259,13 @@ fn disks_appear_with_the_right_radius_at_the_right_pixel() {
         contacts: Contacts::default(),
         walls: None,
     };
+    let ideal = ideal(40.0, 50.0);
     let cam = Camera {
-        supersample: 4,
-        ..ideal(40.0, 50.0)
+        optics: Optics {
+            supersample: 4,
+            ..ideal.optics
+        },
+        ..ideal
     };
     let image = render(&frame, &cam, 1);
     let (mut count, mut sx, mut sy) = (0.0, 0.0, 0.0);

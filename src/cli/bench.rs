@@ -15,6 +15,7 @@ use crate::analysis::sweep::{self, LevelStats, Levels};
 use crate::synthetic::{self, ForceModel, Triangular};
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand};
+use photonet_sim::render::optics::Optics;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -545,8 +546,11 @@ fn render(args: &RenderBench) -> anyhow::Result<()> {
     let frame = system.to_frame(7, 0);
     let cam = Camera {
         px_per_d: args.px_per_d,
-        fringe_value: 1e3,
-        ..Camera::default()
+        optics: Optics {
+            fringe_value: 1e3,
+            ..Camera::DEFAULT.optics
+        },
+        ..Camera::DEFAULT
     };
     let (seconds, image) = time_min(args.repeat, || camera::render(&frame, &cam, 1));
     println!(
@@ -555,7 +559,7 @@ fn render(args: &RenderBench) -> anyhow::Result<()> {
         image.width,
         image.height,
         (image.width * image.height) as f64 / 1e6,
-        cam.supersample,
+        cam.optics.supersample,
         rayon::current_num_threads()
     );
     Ok(())

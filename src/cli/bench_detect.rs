@@ -11,7 +11,6 @@
 use super::bench::time_min;
 use crate::picture;
 use crate::pipeline::analyse;
-use crate::stress::inversion::Optics;
 use crate::validation::{self as validate, Case};
 use anyhow::Context;
 use clap::Args;
@@ -84,7 +83,7 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
         // to FIT_MPX.
         let fitting = if mpx <= FIT_MPX {
             let cam = validate::camera(&case, &frame)?;
-            let settings = validate::settings(&case, None, Some(Optics::of_camera(&cam)));
+            let settings = validate::settings(&case, None, Some(cam.pixel_optics()));
             let start = Instant::now();
             let fitted = analyse(&trial.bright, &trial.polar, true, &settings, |_| {
                 Default::default()

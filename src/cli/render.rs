@@ -3,23 +3,19 @@
 use super::analyze::find_frames;
 use super::output::OutputDir;
 use super::progress;
+use super::values::PolariscopeArg;
 use anyhow::{bail, Context};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use image::{ImageBuffer, Luma, Rgb};
 use photonet_sim::frame::Frame;
 use photonet_sim::memory;
-use photonet_sim::render::camera::{self, Camera, Polariscope, Rendered};
+use photonet_sim::render::camera::{self, Camera, Rendered};
+use photonet_sim::render::optics::Optics;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// The polariscope (clap's spelling).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum PolariscopeArg {
-    /// Crossed circular polarizers: I = I0 sin²(π N).
-    DarkField,
-    /// Parallel circular polarizers: I = I0 cos²(π N).
-    BrightField,
-}
+/// The renderer's defaults, which the flags show.
+const DEFAULT: Camera = Camera::DEFAULT;
 
 /// Arguments of `photonet render`.
 #[derive(Debug, Args)]
@@ -34,13 +30,13 @@ pub struct RenderArgs {
     #[arg(long, default_value = "rendered")]
     pub out: PathBuf,
     /// Pixels per frame length unit (per mean diameter for simulator frames).
-    #[arg(long, default_value_t = 40.0)]
+    #[arg(long, default_value_t = DEFAULT.px_per_d)]
     pub px_per_d: f64,
     /// Samples per pixel side.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = DEFAULT.optics.supersample)]
     pub supersample: usize,
     /// Gaussian point-spread function, standard deviation in pixels (0 = none).
-    #[arg(long, default_value_t = 0.7)]
+    #[arg(long, default_value_t = DEFAULT.optics.blur_px)]
     pub blur_px: f64,
     /// Material fringe value f_σ: stress difference per fringe, in the frame's force per length
     /// (m g / d_ave for simulator frames). Default, per frame: the value at which a disk carrying
@@ -49,43 +45,43 @@ pub struct RenderArgs {
     #[arg(long)]
     pub fringe_value: Option<f64>,
     /// Polariscope of the photoelastic image.
-    #[arg(long, value_enum, default_value_t = PolariscopeArg::DarkField)]
+    #[arg(long, value_enum, default_value_t = DEFAULT.optics.polariscope.into())]
     pub polariscope: PolariscopeArg,
     /// Polariscope intensity I0, fraction of full scale.
-    #[arg(long, default_value_t = 0.85)]
+    #[arg(long, default_value_t = DEFAULT.optics.intensity)]
     pub intensity: f64,
     /// Light leaking through crossed polarizers inside disks, fraction of full scale.
-    #[arg(long, default_value_t = 0.06)]
+    #[arg(long, default_value_t = DEFAULT.optics.light_leak)]
     pub light_leak: f64,
     /// Photoelastic image level between disks, fraction of full scale.
-    #[arg(long, default_value_t = 0.03)]
+    #[arg(long, default_value_t = DEFAULT.optics.background)]
     pub background: f64,
     /// Bright-field level inside disks, fraction of full scale.
-    #[arg(long, default_value_t = 0.8)]
+    #[arg(long, default_value_t = DEFAULT.disk_level)]
     pub disk_level: f64,
     /// Bright-field level in the gaps between disks, fraction of full scale.
-    #[arg(long, default_value_t = 0.12)]
+    #[arg(long, default_value_t = DEFAULT.gap_level)]
     pub gap_level: f64,
     /// Uneven lighting: relative growth of the illumination from top-left to bottom-right.
-    #[arg(long, default_value_t = 0.15)]
+    #[arg(long, default_value_t = DEFAULT.lighting_gradient)]
     pub lighting_gradient: f64,
     /// Gaussian read noise, standard deviation as a fraction of full scale.
-    #[arg(long, default_value_t = 0.005)]
+    #[arg(long, default_value_t = DEFAULT.read_noise)]
     pub read_noise: f64,
     /// Photons at full scale for shot noise (0 = none).
-    #[arg(long, default_value_t = 4000.0)]
+    #[arg(long, default_value_t = DEFAULT.full_well)]
     pub full_well: f64,
     /// Bits per channel: 8 or 16.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = DEFAULT.bits)]
     pub bits: u8,
     /// Also write color.png: red the bright-field image, green the photoelastic one.
     #[arg(long)]
     pub color: bool,
     /// Margin around the domain, frame length units.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = DEFAULT.margin)]
     pub margin: f64,
     /// Point loads are spread over this distance from their contact point, pixels.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = DEFAULT.optics.contact_blur_px)]
     pub contact_blur_px: f64,
     /// Seed of the noise; each frame mixes it with its path below the root.
     #[arg(long, default_value_t = 1)]
@@ -97,16 +93,16 @@ impl RenderArgs {
     pub fn camera(&self) -> anyhow::Result<Camera> {
         let cam = Camera {
             px_per_d: self.px_per_d,
-            supersample: self.supersample,
-            blur_px: self.blur_px,
-            fringe_value: self.fringe_value.unwrap_or(1.0),
-            polariscope: match self.polariscope {
-                PolariscopeArg::DarkField => Polariscope::DarkField,
-                PolariscopeArg::BrightField => Polariscope::BrightField,
+            optics: Optics {
+                fringe_value: self.fringe_value.unwrap_or(DEFAULT.optics.fringe_value),
+                polariscope: self.polariscope.into(),
+                intensity: self.intensity,
+                light_leak: self.light_leak,
+                background: self.background,
+                blur_px: self.blur_px,
+                contact_blur_px: self.contact_blur_px,
+                supersample: self.supersample,
             },
-            intensity: self.intensity,
-            light_leak: self.light_leak,
-            background: self.background,
             disk_level: self.disk_level,
             gap_level: self.gap_level,
             lighting_gradient: self.lighting_gradient,
@@ -115,7 +111,6 @@ impl RenderArgs {
             bits: self.bits,
             color: self.color,
             margin: self.margin,
-            contact_blur_px: self.contact_blur_px,
         };
         cam.check().map_err(anyhow::Error::msg)?;
         Ok(cam)
@@ -232,7 +227,7 @@ pub fn render_one(
         serde_json::to_string_pretty(&settings)? + "\n",
     )
     .context("cannot write render.json")?;
-    let optics = crate::stress::inversion::Optics::of_camera(cam);
+    let optics = cam.pixel_optics();
     std::fs::write(
         tmp.path().join("optics.json"),
         serde_json::to_string_pretty(&optics)? + "\n",
@@ -289,7 +284,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
                     let seed = args.seed ^ path_hash(rel);
                     let mut cam = cam;
                     if args.fringe_value.is_none() {
-                        cam.fringe_value = auto_fringe_value(&frame)?;
+                        cam.optics.fringe_value = auto_fringe_value(&frame)?;
                     }
                     render_one(&frame, source, &cam, seed, target)
                 });

@@ -6,6 +6,7 @@ use crate::detect::PictureKind;
 use crate::picture::Channel;
 use crate::synthetic::ForceModel;
 use clap::builder::PossibleValue;
+use photonet_sim::render::optics::Polariscope;
 
 /// Implements [`clap::ValueEnum`] for a library enum: each variant with its spelling and help.
 macro_rules! value_enum {
@@ -47,3 +48,31 @@ value_enum!(PictureKind {
     BrightField => "bright-field": "Disks bright, gaps dark",
     Polarized => "polarized": "Dark background; disks glow faintly or show fringes",
 });
+
+/// The polariscope's spelling ([`Polariscope`] lives in the simulator crate, where clap's trait
+/// cannot be implemented for it from here).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PolariscopeArg {
+    /// Crossed circular polarizers: I = I0 sin²(π N).
+    DarkField,
+    /// Parallel circular polarizers: I = I0 cos²(π N).
+    BrightField,
+}
+
+impl From<Polariscope> for PolariscopeArg {
+    fn from(p: Polariscope) -> Self {
+        match p {
+            Polariscope::DarkField => PolariscopeArg::DarkField,
+            Polariscope::BrightField => PolariscopeArg::BrightField,
+        }
+    }
+}
+
+impl From<PolariscopeArg> for Polariscope {
+    fn from(p: PolariscopeArg) -> Self {
+        match p {
+            PolariscopeArg::DarkField => Polariscope::DarkField,
+            PolariscopeArg::BrightField => Polariscope::BrightField,
+        }
+    }
+}

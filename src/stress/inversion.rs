@@ -21,106 +21,10 @@
 
 use crate::picture::GreyImage;
 use nalgebra::{DMatrix, DVector};
-use photonet_sim::render::camera::{Camera, Polariscope};
+use photonet_sim::render::optics::gaussian_weights;
+pub use photonet_sim::render::optics::Optics;
 use photonet_sim::render::stress::{principal_difference, DiskLoads, Load};
-use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
-
-/// The optics and camera as the inversion needs them, in pixel units.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Optics {
-    /// f_σ: principal stress difference per fringe, force per pixel.
-    pub fringe_value_px: f64,
-    /// Dark- or bright-field circular polariscope.
-    pub polariscope: Polariscope,
-    /// I₀, the polariscope's full intensity (fraction of full scale).
-    pub intensity: f64,
-    /// Light through the disks at zero stress.
-    pub light_leak: f64,
-    /// Level between disks.
-    pub background: f64,
-    /// Standard deviation of the Gaussian point-spread function, pixels.
-    pub blur_px: f64,
-    /// Point loads are spread over this distance from their contact point, pixels.
-    pub contact_blur_px: f64,
-    /// Sample points per pixel side.
-    pub supersample: usize,
-}
-
-impl Optics {
-    /// The optics of a renderer camera (`photonet render` writes them as optics.json).
-    pub fn of_camera(cam: &Camera) -> Optics {
-        Optics {
-            fringe_value_px: cam.fringe_value / cam.px_per_d,
-            polariscope: cam.polariscope,
-            intensity: cam.intensity,
-            light_leak: cam.light_leak,
-            background: cam.background,
-            blur_px: cam.blur_px,
-            contact_blur_px: cam.contact_blur_px,
-            supersample: cam.supersample,
-        }
-    }
-
-    /// Reads an optics file (optics.json, as `photonet render` writes it) and checks it.
-    pub fn load(path: &Path) -> Result<Optics, OpticsError> {
-        let invalid = |message: String| OpticsError {
-            path: path.to_path_buf(),
-            message,
-        };
-        let text =
-            std::fs::read_to_string(path).map_err(|e| invalid(format!("cannot read: {e}")))?;
-        let optics: Optics =
-            serde_json::from_str(&text).map_err(|e| invalid(format!("not an optics file: {e}")))?;
-        optics.check().map_err(invalid)?;
-        Ok(optics)
-    }
-
-    /// Checks every field; the message names it.
-    pub fn check(&self) -> Result<(), String> {
-        if !(self.fringe_value_px > 0.0 && self.fringe_value_px.is_finite()) {
-            return Err(format!(
-                "fringe_value_px = {}: must be > 0",
-                self.fringe_value_px
-            ));
-        }
-        for (name, v) in [
-            ("intensity", self.intensity),
-            ("light_leak", self.light_leak),
-            ("background", self.background),
-        ] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(format!("{name} = {v}: must lie in [0, 1]"));
-            }
-        }
-        for (name, v) in [
-            ("blur_px", self.blur_px),
-            ("contact_blur_px", self.contact_blur_px),
-        ] {
-            if !(v >= 0.0 && v.is_finite()) {
-                return Err(format!("{name} = {v}: must be ≥ 0"));
-            }
-        }
-        if !(1..=8).contains(&self.supersample) {
-            return Err(format!(
-                "supersample = {}: must be 1 to 8",
-                self.supersample
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// An optics file that cannot be used.
-#[derive(Debug, thiserror::Error)]
-#[error("{path}: {message}")]
-pub struct OpticsError {
-    /// The file.
-    pub path: PathBuf,
-    /// What is wrong.
-    pub message: String,
-}
 
 /// The fitted loads of one disk, in the order of its contact points.
 #[derive(Clone, Debug, PartialEq)]
@@ -170,16 +74,9 @@ struct Model<'a> {
     kernel: Vec<f64>,
 }
 
-/// The normalized Gaussian kernel of standard deviation `sigma` pixels over ±⌈3σ⌉ (the
-/// renderer's), `[1]` without blur.
+/// The normalized point-spread function of standard deviation `sigma` pixels.
 fn gaussian_kernel(sigma: f64) -> Vec<f64> {
-    if sigma <= 0.0 {
-        return vec![1.0];
-    }
-    let radius = (3.0 * sigma).ceil() as i64;
-    let k: Vec<f64> = (-radius..=radius)
-        .map(|i| (-((i * i) as f64) / (2.0 * sigma * sigma)).exp())
-        .collect();
+    let k = gaussian_weights(sigma);
     let total: f64 = k.iter().sum();
     k.into_iter().map(|v| v / total).collect()
 }
@@ -286,10 +183,6 @@ impl<'a> Model<'a> {
         // Per pixel: the unblurred intensity and its derivatives.
         let mut value = vec![0.0; self.pixels];
         let mut grad = vec![0.0; self.pixels * params];
-        let sign = match o.polariscope {
-            Polariscope::DarkField => 1.0,
-            Polariscope::BrightField => -1.0,
-        };
         for (k, basis) in &self.inside {
             let mut s = [0.0; 3];
             for (b, &f) in basis.iter().zip(p) {
@@ -298,19 +191,14 @@ impl<'a> Model<'a> {
                 s[2] += f * b[2];
             }
             let diff = principal_difference(s);
-            let n = diff / o.fringe_value_px;
-            let phase = match o.polariscope {
-                Polariscope::DarkField => (PI * n).sin().powi(2),
-                Polariscope::BrightField => (PI * n).cos().powi(2),
-            };
-            let level = o.light_leak + o.intensity * phase;
+            let n = o.fringe_order(diff);
+            let level = o.level(n);
             value[*k] += weight * gain * level;
             let g = &mut grad[k * params..(k + 1) * params];
             g[params - 1] += weight * level;
             if diff > 0.0 {
                 // dI/dN · dN/dσ along each unit load.
-                let di_dn = sign * o.intensity * PI * (2.0 * PI * n).sin();
-                let scale = weight * gain * di_dn / (o.fringe_value_px * diff);
+                let scale = weight * gain * o.level_slope(n) / (o.fringe_value * diff);
                 for (gi, b) in g.iter_mut().zip(basis) {
                     *gi += scale * ((s[0] - s[1]) * (b[0] - b[1]) + 4.0 * s[2] * b[2]);
                 }
@@ -422,7 +310,7 @@ pub fn fit_disk(
 ) -> Option<DiskFit> {
     let model = Model::new(image, (x, y, radius), margin, points, optics, 0.0)?;
     // The diametral load that shows one fringe at the centre, N = 8F/(π D f_σ) = 1.
-    let one_fringe = PI * 2.0 * radius * optics.fringe_value_px / 8.0;
+    let one_fringe = PI * 2.0 * radius * optics.fringe_value / 8.0;
     let contacts = model.contacts;
     let params = 2 * contacts + 1;
     let uniform = |scale: f64| {
@@ -487,7 +375,7 @@ pub fn refit(
 mod tests {
     use super::*;
     use crate::frame::{Domain, Frame, FrameMeta, Source, Units, Wall, WallContacts};
-    use photonet_sim::render::camera;
+    use photonet_sim::render::camera::{self, Camera};
 
     /// One disk of diameter 1 squeezed between the left and right walls by `f`, and pressed
     /// down by `g` from the top wall (frame units: lengths in diameters).
@@ -522,14 +410,18 @@ mod tests {
     /// points (left, right, and the truth frame's `bottom`, the picture's top, its y0 side).
     fn rendered(f: f64, g: f64) -> (GreyImage, (f64, f64, f64), Vec<[f64; 2]>, Optics) {
         let frame = squeezed(f, g);
+        let default = Camera::default();
         let cam = Camera {
             px_per_d: 30.0,
-            fringe_value: 8.0 * f / PI / 0.8,
+            optics: Optics {
+                fringe_value: 8.0 * f / PI / 0.8,
+                ..default.optics
+            },
             read_noise: 0.0,
             full_well: 0.0,
             bits: 16,
             lighting_gradient: 0.0,
-            ..Camera::default()
+            ..default
         };
         let r = camera::render(&frame, &cam, 1);
         let image = GreyImage {
@@ -540,7 +432,7 @@ mod tests {
         let p = &r.truth.particles;
         let (x, y, radius) = (p.x[0], p.y[0], p.r[0]);
         let points = vec![[x - radius, y], [x + radius, y], [x, y - radius]];
-        (image, (x, y, radius), points, Optics::of_camera(&cam))
+        (image, (x, y, radius), points, cam.pixel_optics())
     }
 
     /// A noise-free rendered disk gives back the loads it was rendered with.

@@ -106,11 +106,15 @@ pub struct Metrics {
 /// The camera of the validation: the renderer's defaults (noise, 0.7 px blur, 15% lighting
 /// gradient, 8 bits) at the case's resolution and fringe value.
 pub fn camera(case: &Case, frame: &Frame) -> anyhow::Result<Camera> {
+    let fringe_value =
+        camera::one_fringe_value(frame).context("a packing without forces")? / case.fringes;
     Ok(Camera {
         px_per_d: case.px_per_d,
-        fringe_value: camera::one_fringe_value(frame).context("a packing without forces")?
-            / case.fringes,
-        ..Camera::default()
+        optics: Optics {
+            fringe_value,
+            ..Camera::DEFAULT.optics
+        },
+        ..Camera::DEFAULT
     })
 }
 
@@ -383,7 +387,7 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         trial.write(dir)?;
     }
     // The same detection with the contact forces fitted under the camera's optics.
-    let optics = Optics::of_camera(&camera(case, &test)?);
+    let optics = camera(case, &test)?.pixel_optics();
     let fitted = pipeline::measure(
         trial.analysed.found.clone(),
         &trial.polar,

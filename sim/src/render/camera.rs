@@ -1,5 +1,6 @@
 //! The camera: turns the stress field of a frame into polarized and bright-field images.
 
+use super::optics::{gaussian_weights, Optics, Polariscope};
 use super::stress::{principal_difference, DiskLoads, Load};
 use crate::frame::{Domain, Frame, Units, Wall};
 use rand::SeedableRng;
@@ -9,35 +10,14 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// Which polariscope the photoelastic image shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Polariscope {
-    /// Crossed circular polarizers: I = I₀ sin²(π N), unloaded disks dark.
-    DarkField,
-    /// Parallel circular polarizers: I = I₀ cos²(π N).
-    BrightField,
-}
-
-/// Every setting of the optics and the camera. Intensities are fractions of full scale.
+/// Every setting of the camera, with its optics. Intensities are fractions of full scale.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Camera {
     /// Pixels per frame length unit (per d_ave for simulator frames).
     pub px_per_d: f64,
-    /// Samples per pixel side (the pixel value averages supersample² samples).
-    pub supersample: usize,
-    /// Standard deviation of the Gaussian point-spread function, pixels (0 = none).
-    pub blur_px: f64,
-    /// Material fringe value f_σ: stress difference per fringe, the frame's force per length.
-    pub fringe_value: f64,
-    /// Polariscope of the photoelastic image.
-    pub polariscope: Polariscope,
-    /// I₀, the polariscope's full intensity.
-    pub intensity: f64,
-    /// Light that leaks through crossed polarizers inside disks (unloaded disks faintly visible).
-    pub light_leak: f64,
-    /// Level of the photoelastic image between disks.
-    pub background: f64,
+    /// The polariscope and lens, with the material fringe value f_σ in the frame's force per
+    /// length ([`Camera::pixel_optics`] gives it per pixel).
+    pub optics: Optics,
     /// Bright-field image: level inside disks.
     pub disk_level: f64,
     /// Bright-field image: level in the gaps between disks (darker than the disks).
@@ -55,45 +35,55 @@ pub struct Camera {
     pub color: bool,
     /// Margin around the domain, frame length units.
     pub margin: f64,
-    /// Point loads are spread over this distance from their contact point, pixels.
-    pub contact_blur_px: f64,
 }
 
 impl Default for Camera {
     fn default() -> Self {
-        Camera {
-            px_per_d: 40.0,
-            supersample: 2,
-            blur_px: 0.7,
+        Camera::DEFAULT
+    }
+}
+
+impl Camera {
+    /// The renderer's defaults: 40 px per diameter, a dark-field polariscope, 0.7 px blur, 8
+    /// bits with read and shot noise, 15% uneven lighting.
+    pub const DEFAULT: Camera = Camera {
+        px_per_d: 40.0,
+        optics: Optics {
             fringe_value: 50.0,
             polariscope: Polariscope::DarkField,
             intensity: 0.85,
             light_leak: 0.06,
             background: 0.03,
-            disk_level: 0.8,
-            gap_level: 0.12,
-            lighting_gradient: 0.15,
-            read_noise: 0.005,
-            full_well: 4000.0,
-            bits: 8,
-            color: false,
-            margin: 0.5,
+            blur_px: 0.7,
             contact_blur_px: 1.0,
+            supersample: 2,
+        },
+        disk_level: 0.8,
+        gap_level: 0.12,
+        lighting_gradient: 0.15,
+        read_noise: 0.005,
+        full_well: 4000.0,
+        bits: 8,
+        color: false,
+        margin: 0.5,
+    };
+
+    /// The optics with the fringe value per pixel (force per pixel, stresses in pixels), as
+    /// `optics.json` holds them for the force inversion.
+    pub fn pixel_optics(&self) -> Optics {
+        Optics {
+            fringe_value: self.optics.fringe_value / self.px_per_d,
+            ..self.optics
         }
     }
-}
 
-impl Camera {
     /// Checks every setting; the message names it.
     pub fn check(&self) -> Result<(), String> {
-        let levels = [
-            ("intensity", self.intensity),
-            ("light-leak", self.light_leak),
-            ("background", self.background),
+        self.optics.check()?;
+        for (name, v) in [
             ("disk-level", self.disk_level),
             ("gap-level", self.gap_level),
-        ];
-        for (name, v) in levels {
+        ] {
             if !(0.0..=1.0).contains(&v) {
                 return Err(format!("{name} = {v}: must lie in [0, 1]"));
             }
@@ -104,27 +94,15 @@ impl Camera {
                 self.px_per_d
             ));
         }
-        if !(1..=8).contains(&self.supersample) {
-            return Err(format!(
-                "supersample = {}: must be 1 to 8",
-                self.supersample
-            ));
-        }
-        if !(self.fringe_value > 0.0 && self.fringe_value.is_finite()) {
-            return Err(format!("fringe-value = {}: must be > 0", self.fringe_value));
-        }
         if self.bits != 8 && self.bits != 16 {
             return Err(format!("bits = {}: must be 8 or 16", self.bits));
         }
-        let non_negative = [
-            ("blur-px", self.blur_px),
+        for (name, v) in [
             ("lighting-gradient", self.lighting_gradient),
             ("read-noise", self.read_noise),
             ("full-well", self.full_well),
             ("margin", self.margin),
-            ("contact-blur-px", self.contact_blur_px),
-        ];
-        for (name, v) in non_negative {
+        ] {
             if !(v >= 0.0 && v.is_finite()) {
                 return Err(format!("{name} = {v}: must be ≥ 0"));
             }
@@ -327,8 +305,9 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
     let s = cam.px_per_d;
     let disks: Vec<_> = loads(frame).iter().map(|d| d.prepare()).collect();
     let grid = DiskGrid::new(frame);
-    let r_min = cam.contact_blur_px / s;
-    let ss = cam.supersample;
+    let optics = cam.optics;
+    let r_min = optics.contact_blur_px / s;
+    let ss = optics.supersample;
     let weight = 1.0 / (ss * ss) as f64;
     let mut polar = vec![0f32; width * height];
     let mut bright = vec![0f32; width * height];
@@ -348,17 +327,12 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
                             Some(k) => {
                                 let p = &frame.particles;
                                 let stress = disks[k].stress([x - p.x[k], y - p.y[k]], r_min);
-                                let n = principal_difference(stress) / cam.fringe_value;
-                                let phase = (PI * n).sin().powi(2);
-                                let optics = match cam.polariscope {
-                                    Polariscope::DarkField => phase,
-                                    Polariscope::BrightField => 1.0 - phase,
-                                };
-                                pol += cam.light_leak + cam.intensity * optics;
+                                pol +=
+                                    optics.level(optics.fringe_order(principal_difference(stress)));
                                 bri += cam.disk_level;
                             }
                             None => {
-                                pol += cam.background;
+                                pol += optics.background;
                                 bri += cam.gap_level;
                             }
                         }
@@ -372,8 +346,8 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
             }
         });
     for (k, image) in [&mut polar, &mut bright].into_iter().enumerate() {
-        if cam.blur_px > 0.0 {
-            blur(image, width, height, cam.blur_px);
+        if optics.blur_px > 0.0 {
+            blur(image, width, height, optics.blur_px);
         }
         add_noise(
             image,
@@ -441,10 +415,8 @@ fn truth(frame: &Frame, x_min: f64, y_max: f64, s: f64) -> Frame {
 /// Separable Gaussian blur of standard deviation `sigma` pixels, edges clamped; both passes run
 /// over output rows in parallel.
 fn blur(image: &mut [f32], width: usize, height: usize, sigma: f64) {
-    let radius = (3.0 * sigma).ceil() as isize;
-    let kernel: Vec<f32> = (-radius..=radius)
-        .map(|k| (-(k * k) as f64 / (2.0 * sigma * sigma)).exp() as f32)
-        .collect();
+    let kernel: Vec<f32> = gaussian_weights(sigma).iter().map(|&w| w as f32).collect();
+    let radius = (kernel.len() / 2) as isize;
     let total: f32 = kernel.iter().sum();
     let kernel: Vec<f32> = kernel.iter().map(|v| v / total).collect();
     let clamp = |i: isize, len: usize| i.clamp(0, len as isize - 1) as usize;
