@@ -318,7 +318,12 @@ fn render_writes_images_truth_and_settings_reproducibly() {
     assert_eq!(truth.meta.units, photonet::frame::Units::Pixels);
     let settings: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(frame.join("render.json")).unwrap()).unwrap();
-    assert!(settings["camera"]["optics"]["fringe_value"].as_f64().unwrap() > 0.0);
+    assert!(
+        settings["camera"]["optics"]["fringe_value"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
     assert_eq!(
         settings["width"].as_u64().unwrap() as f64,
         (truth.meta.domain.x1 - truth.meta.domain.x0 + 20.0).ceil()

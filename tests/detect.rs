@@ -1,7 +1,7 @@
 //! The image pipeline on rendered packings whose truth is known, and on bad pictures.
 
 use crate::util;
-use photonet::validation::{self as validate, Case, Metrics};
+use photonet::validation::{self as validate, Case, Metrics, Targets};
 use std::path::Path;
 
 fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
@@ -21,25 +21,33 @@ fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
 /// threshold of the image frame (from G² forces) within `fp_bound` of the true one.
 fn assert_geometry(m: &Metrics, fp_bound: f64) {
     let label = format!("{} px/d, q = {}", m.case.px_per_d, m.case.size_ratio);
-    assert!(m.recall >= 0.995, "{label}: recall {}", m.recall);
-    assert!(m.precision >= 0.995, "{label}: precision {}", m.precision);
     assert!(
-        m.centre_rms_px <= 0.25,
+        m.recall >= Targets::DETECTION,
+        "{label}: recall {}",
+        m.recall
+    );
+    assert!(
+        m.precision >= Targets::DETECTION,
+        "{label}: precision {}",
+        m.precision
+    );
+    assert!(
+        m.centre_rms_px <= Targets::CENTRE_PX,
         "{label}: centre {}",
         m.centre_rms_px
     );
     assert!(
-        m.radius_rms_px <= 0.3,
+        m.radius_rms_px <= Targets::RADIUS_PX,
         "{label}: radius {}",
         m.radius_rms_px
     );
-    assert!(m.contact_recall >= 0.95, "{label}: {m:?}");
-    assert!(m.contact_precision >= 0.95, "{label}: {m:?}");
+    assert!(m.contact_recall >= Targets::CONTACTS, "{label}: {m:?}");
+    assert!(m.contact_precision >= Targets::CONTACTS, "{label}: {m:?}");
     assert!(
-        (m.fp[0] - m.fp[1]).abs() <= fp_bound,
-        "{label}: f_p {} against {}",
-        m.fp[1],
-        m.fp[0]
+        (m.f_span[0] - m.f_span[1]).abs() <= fp_bound,
+        "{label}: F_span {} against {}",
+        m.f_span[1],
+        m.f_span[0]
     );
 }
 
@@ -50,8 +58,11 @@ fn at_40_and_60_px_per_diameter_disks_contacts_and_g2_meet_the_targets() {
         assert_geometry(&m, 0.15);
         // The Spearman target (0.96–0.99 over packings, mono- and bidisperse), for the G²
         // measure and for the fitted forces.
-        assert!(m.spearman >= 0.95, "{px} px/d, q = {q}: {m:?}");
-        assert!(m.spearman_fitted >= 0.95, "{px} px/d, q = {q}: {m:?}");
+        assert!(m.spearman >= Targets::SPEARMAN, "{px} px/d, q = {q}: {m:?}");
+        assert!(
+            m.spearman_fitted >= Targets::SPEARMAN,
+            "{px} px/d, q = {q}: {m:?}"
+        );
     }
 }
 
@@ -66,7 +77,7 @@ fn at_20_px_per_diameter_disks_and_contacts_are_found_and_g2_ranks_the_forces() 
         assert!(m.spearman >= 0.85, "q = {q}: {m:?}");
         assert!(m.spearman > m.spearman_g2, "the shares rank better: {m:?}");
         // The fitted forces meet the target where G² cannot.
-        assert!(m.spearman_fitted >= 0.95, "q = {q}: {m:?}");
+        assert!(m.spearman_fitted >= Targets::SPEARMAN, "q = {q}: {m:?}");
     }
 }
 

@@ -4,7 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use photonet::analysis::network::{Network, SpanRule};
+use photonet::analysis::network::{Network, SpanRule, DEFAULT_SIDE_TOL};
 use photonet::analysis::sweep::{self, Levels};
 use photonet_sim::frame::{files, Frame};
 
@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
         std::fs::write(dir.path().join(name), part).expect("a temporary file");
     }
     if let Ok(frame) = Frame::read(dir.path()) {
-        if let Ok(net) = Network::from_frame(&frame, 1.5) {
+        if let Ok(net) = Network::from_frame(&frame, DEFAULT_SIDE_TOL) {
             let levels = Levels {
                 max: 5.0,
                 count: 51,

@@ -202,6 +202,21 @@ pub fn replace_dir(staged: &Path, target: &Path) -> Result<(), OutputError> {
     Ok(())
 }
 
+/// Writes `bytes` to the file `path` whole or not at all: to a temporary file beside it, then
+/// renamed onto it (the folder is created when missing).
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let parent = parent_of(path);
+    std::fs::create_dir_all(&parent).map_err(io(&parent, "cannot create"))?;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".photonet-")
+        .tempfile_in(&parent)
+        .map_err(io(&parent, "cannot create a temporary file in"))?;
+    std::io::Write::write_all(&mut tmp, bytes).map_err(io(path, "cannot write"))?;
+    tmp.persist(path)
+        .map_err(|e| io(path, "cannot write")(e.error))?;
+    Ok(())
+}
+
 /// A temporary folder beside `target`, swapped onto it by [`StagedDir::commit`]; dropped
 /// without a commit (on an error) it is removed, and nothing is left behind.
 pub struct StagedDir {

@@ -101,7 +101,7 @@ fn interpolate(s: &[f64], levels: &Levels, f: f64) -> f64 {
 }
 
 /// The grid `lo, lo + step, …, hi`, each value computed from its index.
-fn grid(range: (f64, f64), step: f64) -> Vec<f64> {
+pub fn grid(range: (f64, f64), step: f64) -> Vec<f64> {
     let n = ((range.1 - range.0) / step + 1e-9).floor() as usize + 1;
     (0..n).map(|k| range.0 + k as f64 * step).collect()
 }

@@ -93,7 +93,7 @@ impl Default for AnalysisOptions {
         AnalysisOptions {
             levels: Levels::default(),
             span: SpanRule::Any,
-            side_tol: 1.5,
+            side_tol: network::DEFAULT_SIDE_TOL,
             collapse: CollapseParams::default(),
             boxcount: BoxCountParams::default(),
             structure: StructureParams::default(),
@@ -317,13 +317,7 @@ pub fn analyze(
         .iter()
         .filter_map(|s| s.curves.f_p.map(|f| (s.curves.mean_contacts, f)))
         .collect();
-    let nu_grid: Vec<f64> = {
-        let (lo, hi) = options.collapse.nu_range;
-        let n = ((hi - lo) / options.collapse.step + 1e-9).floor() as usize + 1;
-        (0..n)
-            .map(|k| lo + k as f64 * options.collapse.step)
-            .collect()
-    };
+    let nu_grid = collapse::grid(options.collapse.nu_range, options.collapse.step);
     let drift = finite_size::threshold_drift(
         &with_fp.iter().map(|p| p.0).collect::<Vec<_>>(),
         &with_fp.iter().map(|p| p.1).collect::<Vec<_>>(),

@@ -45,6 +45,9 @@ impl SpanRule {
     }
 }
 
+/// The default side tolerance δ/r̄ (the rule of the Python peer in `shared/bench/python_ref`).
+pub const DEFAULT_SIDE_TOL: f64 = 1.5;
+
 /// A system ready for the threshold sweep.
 ///
 /// * `force[k] / ⟨force⟩` is the normalised force `f_k` that is compared with the threshold F̄

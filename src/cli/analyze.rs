@@ -13,6 +13,11 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// The analysis's defaults, which the flags show.
+fn defaults() -> AnalysisOptions {
+    AnalysisOptions::default()
+}
+
 /// Arguments of `photonet analyze`.
 #[derive(Debug, Args)]
 pub struct AnalyzeArgs {
@@ -31,25 +36,25 @@ pub struct AnalyzeArgs {
     #[arg(long, requires = "subdomains")]
     pub no_full: bool,
     /// Percolation rule: a cluster must connect left–right (x), bottom–top (y), either (any) or both.
-    #[arg(long, value_enum, default_value_t = SpanRule::Any)]
+    #[arg(long, value_enum, default_value_t = defaults().span)]
     pub span: SpanRule,
     /// A disk touches a side of the domain when its edge comes within this many mean radii of it.
-    #[arg(long, default_value_t = 1.5, value_name = "RADII")]
+    #[arg(long, default_value_t = defaults().side_tol, value_name = "RADII")]
     pub side_tol: f64,
     /// Number of force thresholds F̄ (dimensionless, units of the mean force).
-    #[arg(long, default_value_t = 501)]
+    #[arg(long, default_value_t = defaults().levels.count)]
     pub levels: usize,
     /// Largest force threshold F̄ (units of the mean force).
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = defaults().levels.max)]
     pub f_max: f64,
     /// Collapse window: the thresholds where S ≥ S_max × this fraction.
-    #[arg(long, default_value_t = 0.125)]
+    #[arg(long, default_value_t = defaults().collapse.window_fraction)]
     pub window_fraction: f64,
     /// Collapse sample points M.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = defaults().collapse.points)]
     pub points: usize,
     /// Box-counting raster resolution, pixels per mean particle diameter.
-    #[arg(long, default_value_t = 8.0)]
+    #[arg(long, default_value_t = defaults().boxcount.px_per_diameter)]
     pub boxcount_px_per_d: f64,
     /// Use only the frames whose packing fraction is within 0.001 of this (frame.json `rho`);
     /// without it, frames of one size must all share one ρ.
@@ -61,6 +66,26 @@ pub struct AnalyzeArgs {
 }
 
 impl AnalyzeArgs {
+    /// The analysis of the frames below `frames` into `out` with every default.
+    pub fn with_defaults(frames: PathBuf, out: PathBuf) -> AnalyzeArgs {
+        let d = defaults();
+        AnalyzeArgs {
+            frames: vec![frames],
+            out,
+            subdomains: Vec::new(),
+            no_full: false,
+            span: d.span,
+            side_tol: d.side_tol,
+            levels: d.levels.count,
+            f_max: d.levels.max,
+            window_fraction: d.collapse.window_fraction,
+            points: d.collapse.points,
+            boxcount_px_per_d: d.boxcount.px_per_diameter,
+            rho: None,
+            no_plots: false,
+        }
+    }
+
     /// The checked library options.
     fn options(&self) -> anyhow::Result<AnalysisOptions> {
         if self.levels < 2 {

@@ -10,7 +10,7 @@
 use crate::analysis::collapse::{self, CollapseCurve, CollapseParams};
 use crate::analysis::ensemble::SizeCurves;
 use crate::analysis::fit::LinearFit;
-use crate::analysis::network::{Network, SpanRule};
+use crate::analysis::network::{Network, SpanRule, DEFAULT_SIDE_TOL};
 use crate::analysis::sweep::{self, LevelStats, Levels};
 use crate::synthetic::{self, ForceModel, Triangular};
 use anyhow::{bail, Context};
@@ -179,7 +179,15 @@ fn read_peer_input(dir: &Path) -> anyhow::Result<Network> {
         particles.push(k as u64, x[k], y[k], r[k], force[k]);
     }
     let domain = synthetic::bounding_box(&particles);
-    Ok(Network::new(x, y, r, &force, &edges, domain, 1.5)?)
+    Ok(Network::new(
+        x,
+        y,
+        r,
+        &force,
+        &edges,
+        domain,
+        DEFAULT_SIDE_TOL,
+    )?)
 }
 
 /// The peer's minimum time from its report line `[method] 501 thresholds: min 0.223s ...`.
@@ -253,7 +261,7 @@ fn analysis(args: &AnalysisBench) -> anyhow::Result<()> {
             None => {
                 let frame =
                     synthetic::triangular(&Triangular::square(side, ForceModel::Site, 12345));
-                Network::from_frame(&frame, 1.5)?
+                Network::from_frame(&frame, DEFAULT_SIDE_TOL)?
             }
         };
         let n = net.len();
@@ -327,7 +335,7 @@ fn analysis(args: &AnalysisBench) -> anyhow::Result<()> {
                 .map(|r| {
                     let frame =
                         synthetic::triangular(&Triangular::square(side, ForceModel::Site, r));
-                    Network::from_frame(&frame, 1.5)
+                    Network::from_frame(&frame, DEFAULT_SIDE_TOL)
                 })
                 .collect::<Result<_, _>>()?;
             let sweeps: Vec<Vec<LevelStats>> = nets

@@ -5,7 +5,7 @@ use crate::frame::Frame;
 use crate::layout::ContactLayout;
 use crate::picture::Channel;
 use crate::picture::GreyImage;
-use crate::stress::calibration::{self, Calibration, DiskSample, MeasureSettings};
+use crate::stress::calibration::{self, DiskSample, MeasureSettings};
 use crate::stress::shares;
 use anyhow::{bail, Context};
 use clap::Args;
@@ -86,7 +86,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
             3 * calibration::BINS
         );
     };
-    write(&c, &args.out)?;
+    photonet_sim::output::write_file(&args.out, serde_json::to_string_pretty(&c)?.as_bytes())?;
     println!(
         "(r^{} Σ_c S_c^{})^{} = {:.4e} · F + {:.4e} (S_c the G² of the pixels nearest contact c, r in px, margin {:.2} px) for F in [{:.4}, {:.4}] ({} disks from {} images); Spearman {:.3}; {}",
         c.beta,
@@ -106,19 +106,5 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
         }
     );
     println!("wrote {}", args.out.display());
-    Ok(())
-}
-
-/// Writes the calibration atomically.
-fn write(c: &Calibration, path: &Path) -> anyhow::Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let mut tmp =
-        tempfile::NamedTempFile::new_in(&dir).with_context(|| dir.display().to_string())?;
-    serde_json::to_writer_pretty(&mut tmp, c)?;
-    tmp.persist(path)
-        .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())
 }

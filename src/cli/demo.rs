@@ -8,7 +8,6 @@ use super::analyze::{self, AnalyzeArgs};
 use super::output::OutputDir;
 use super::progress;
 use super::simulate::{self, SimulateArgs, SystemName};
-use crate::analysis::network::SpanRule;
 use crate::synthetic::{self, ForceModel, Triangular};
 use anyhow::{bail, Context};
 use clap::Args;
@@ -45,19 +44,8 @@ pub struct DemoArgs {
 /// The analysis of the demo's frames.
 fn analyze_args(frames: PathBuf, out: PathBuf, rho: Option<f64>) -> AnalyzeArgs {
     AnalyzeArgs {
-        frames: vec![frames],
-        out,
-        subdomains: Vec::new(),
-        no_full: false,
-        span: SpanRule::Any,
-        side_tol: 1.5,
-        levels: 501,
-        f_max: 5.0,
-        window_fraction: 0.125,
-        points: 100,
-        boxcount_px_per_d: 8.0,
         rho,
-        no_plots: false,
+        ..AnalyzeArgs::with_defaults(frames, out)
     }
 }
 

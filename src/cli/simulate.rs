@@ -270,12 +270,8 @@ impl Observer for Writer<'_> {
 const CHECKPOINT: &str = "checkpoint.json";
 
 fn write_checkpoint(dir: &Path, run: &Run) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
-    let mut tmp =
-        tempfile::NamedTempFile::new_in(dir).with_context(|| dir.display().to_string())?;
-    serde_json::to_writer(&mut tmp, run).context("cannot serialise the checkpoint")?;
-    tmp.persist(dir.join(CHECKPOINT))
-        .with_context(|| format!("cannot write {}", dir.join(CHECKPOINT).display()))?;
+    let json = serde_json::to_vec(run).context("cannot serialise the checkpoint")?;
+    photonet_sim::output::write_file(&dir.join(CHECKPOINT), &json)?;
     Ok(())
 }
 

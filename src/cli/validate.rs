@@ -5,6 +5,7 @@ use anyhow::Context;
 use clap::Args;
 use rayon::prelude::*;
 use std::path::PathBuf;
+use validate::misses;
 
 /// Arguments of `photonet validate`.
 #[derive(Debug, Args)]
@@ -38,61 +39,6 @@ pub struct ValidateArgs {
     /// Also write every figure to this JSON file.
     #[arg(long)]
     pub out: Option<PathBuf>,
-}
-
-/// The targets a case must meet.
-pub struct Targets;
-
-impl Targets {
-    /// Detection recall and precision.
-    pub const DETECTION: f64 = 0.995;
-    /// Centre RMS error, pixels.
-    pub const CENTRE_PX: f64 = 0.25;
-    /// Radius RMS error, pixels.
-    pub const RADIUS_PX: f64 = 0.3;
-    /// Spearman correlation of G² and force in the linear range.
-    pub const SPEARMAN: f64 = 0.95;
-    /// Contact recall and precision.
-    pub const CONTACTS: f64 = 0.95;
-}
-
-/// Which targets `m` misses.
-pub fn misses(m: &Metrics) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut check = |ok: bool, what: String| {
-        if !ok {
-            out.push(what);
-        }
-    };
-    check(
-        m.recall >= Targets::DETECTION,
-        format!("recall {:.4}", m.recall),
-    );
-    check(
-        m.precision >= Targets::DETECTION,
-        format!("precision {:.4}", m.precision),
-    );
-    check(
-        m.centre_rms_px <= Targets::CENTRE_PX,
-        format!("centre RMS {:.3} px", m.centre_rms_px),
-    );
-    check(
-        m.radius_rms_px <= Targets::RADIUS_PX,
-        format!("radius RMS {:.3} px", m.radius_rms_px),
-    );
-    check(
-        m.spearman >= Targets::SPEARMAN,
-        format!("Spearman {:.3}", m.spearman),
-    );
-    check(
-        m.contact_recall >= Targets::CONTACTS,
-        format!("contact recall {:.3}", m.contact_recall),
-    );
-    check(
-        m.contact_precision >= Targets::CONTACTS,
-        format!("contact precision {:.3}", m.contact_precision),
-    );
-    out
 }
 
 /// Runs every case and prints the report; fails when a case misses a target.
@@ -155,7 +101,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         "c.fit",
         "c.rec",
         "c.prec",
-        "f_p t/i",
+        "F_span t/i",
         "S_max t/i"
     );
     let mut failed = 0;
@@ -175,8 +121,8 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
             m.contact_spearman_fitted,
             m.contact_recall,
             m.contact_precision,
-            m.fp[0],
-            m.fp[1],
+            m.f_span[0],
+            m.f_span[1],
             m.s_max[0],
             m.s_max[1],
         );
@@ -188,11 +134,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     }
     if let Some(path) = &args.out {
         let json = serde_json::to_string_pretty(&results)?;
-        let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
-        let mut tmp = tempfile::NamedTempFile::new_in(dir.unwrap_or(std::path::Path::new(".")))?;
-        std::io::Write::write_all(&mut tmp, json.as_bytes())?;
-        tmp.persist(path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        photonet_sim::output::write_file(path, json.as_bytes())?;
         println!("wrote {}", path.display());
     }
     if failed > 0 {

@@ -8,7 +8,7 @@
 //! A detected disk matches the true disk nearest to it when their centres are closer than half
 //! the true radius; each true disk is matched at most once.
 
-use crate::analysis::network::{Network, SpanRule};
+use crate::analysis::network::{Network, SpanRule, DEFAULT_SIDE_TOL};
 use crate::analysis::sweep::{self, Levels};
 use crate::detect::contacts::{self, ContactRule};
 use crate::detect::disks::{RadiusRange, Region};
@@ -89,14 +89,16 @@ pub struct Metrics {
     /// Spearman correlation of the fitted and true normal forces of the true contacts found
     /// between two fitted disks.
     pub contact_spearman_fitted: f64,
-    /// f_p of the image frame with fitted forces.
-    pub fp_fitted: f64,
+    /// [`Metrics::f_span`] of the image frame with fitted forces.
+    pub f_span_fitted: f64,
     /// True contacts between matched disks that were found.
     pub contact_recall: f64,
     /// Contacts found between matched disks that are true.
     pub contact_precision: f64,
-    /// f_p (the largest F̄ with a spanning cluster) of the true frame and of the image frame.
-    pub fp: [f64; 2],
+    /// The largest F̄ at which the frame still has a spanning cluster, true frame and image
+    /// frame: the one-frame stand-in for the ensemble's f_p (where half the realizations span),
+    /// which one frame cannot give.
+    pub f_span: [f64; 2],
     /// S_max of the true frame and of the image frame.
     pub s_max: [f64; 2],
     /// F̄ at S_max, true and image.
@@ -324,9 +326,10 @@ pub fn match_disks(truth: &Frame, analysed: &Analysed) -> Vec<Option<usize>> {
         .collect()
 }
 
-/// (f_p, S_max, F̄ at S_max) of one frame over the default levels.
+/// (the largest F̄ with a spanning cluster, S_max, F̄ at S_max) of one frame over the default
+/// levels.
 fn percolation_summary(frame: &Frame) -> anyhow::Result<[f64; 3]> {
-    let net = Network::from_frame(frame, 1.5)?;
+    let net = Network::from_frame(frame, DEFAULT_SIDE_TOL)?;
     let levels = Levels::default();
     let stats = sweep::sweep(&net, &levels, SpanRule::Any);
     let fp = (0..levels.count)
@@ -510,11 +513,66 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         spearman_fitted: calibration::spearman(&ff, &fg),
         fitted_disks: ff.len(),
         contact_spearman_fitted: calibration::spearman(&cf_true, &cf_fit),
-        fp_fitted: fp_fit,
+        f_span_fitted: fp_fit,
         contact_recall: ratio(hits, true_between.len()),
         contact_precision: ratio(hits, found.len()),
-        fp: [fp_t, fp_i],
+        f_span: [fp_t, fp_i],
         s_max: [s_t, s_i],
         f_at_s_max: [f_t, f_i],
     })
+}
+
+/// The targets a case must meet (`photonet validate` and the tests hold these).
+pub struct Targets;
+
+impl Targets {
+    /// Detection recall and precision.
+    pub const DETECTION: f64 = 0.995;
+    /// Centre RMS error, pixels.
+    pub const CENTRE_PX: f64 = 0.25;
+    /// Radius RMS error, pixels.
+    pub const RADIUS_PX: f64 = 0.3;
+    /// Spearman correlation of G² and force in the linear range.
+    pub const SPEARMAN: f64 = 0.95;
+    /// Contact recall and precision.
+    pub const CONTACTS: f64 = 0.95;
+}
+
+/// Which targets `m` misses.
+pub fn misses(m: &Metrics) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut check = |ok: bool, what: String| {
+        if !ok {
+            out.push(what);
+        }
+    };
+    check(
+        m.recall >= Targets::DETECTION,
+        format!("recall {:.4}", m.recall),
+    );
+    check(
+        m.precision >= Targets::DETECTION,
+        format!("precision {:.4}", m.precision),
+    );
+    check(
+        m.centre_rms_px <= Targets::CENTRE_PX,
+        format!("centre RMS {:.3} px", m.centre_rms_px),
+    );
+    check(
+        m.radius_rms_px <= Targets::RADIUS_PX,
+        format!("radius RMS {:.3} px", m.radius_rms_px),
+    );
+    check(
+        m.spearman >= Targets::SPEARMAN,
+        format!("Spearman {:.3}", m.spearman),
+    );
+    check(
+        m.contact_recall >= Targets::CONTACTS,
+        format!("contact recall {:.3}", m.contact_recall),
+    );
+    check(
+        m.contact_precision >= Targets::CONTACTS,
+        format!("contact precision {:.3}", m.contact_precision),
+    );
+    out
 }
