@@ -8,6 +8,7 @@
 //! The simulator in `photonet-sim` writes the same frames, so the analysis runs on both.
 
 pub mod analysis;
+pub mod bench;
 pub mod cli;
 pub mod detect;
 pub mod layout;
@@ -15,6 +16,7 @@ pub mod picture;
 pub mod pipeline;
 pub mod plot;
 pub mod report;
+pub mod spatial;
 pub mod stress;
 pub mod synthetic;
 pub mod units;

@@ -103,7 +103,7 @@ pub fn triangular(t: &Triangular) -> Frame {
             }
         }
     }
-    let domain = bounding_box(&particles);
+    let domain = particles.bounding_box();
     let mut meta = FrameMeta::new(Source::Sim, Units::Diameters, domain);
     meta.system.insert("L".into(), (t.nx as u64).into());
     meta.system
@@ -156,18 +156,5 @@ pub fn square_crystal(n: usize, force: f64) -> Frame {
         particles,
         contacts,
         walls: None,
-    }
-}
-
-/// The smallest box holding every disk.
-pub fn bounding_box(p: &Particles) -> Domain {
-    let fold =
-        |init: f64, f: fn(f64, f64) -> f64, v: &mut dyn Iterator<Item = f64>| v.fold(init, f);
-    let n = p.len();
-    Domain {
-        x0: fold(f64::MAX, f64::min, &mut (0..n).map(|k| p.x[k] - p.r[k])),
-        y0: fold(f64::MAX, f64::min, &mut (0..n).map(|k| p.y[k] - p.r[k])),
-        x1: fold(f64::MIN, f64::max, &mut (0..n).map(|k| p.x[k] + p.r[k])),
-        y1: fold(f64::MIN, f64::max, &mut (0..n).map(|k| p.y[k] + p.r[k])),
     }
 }

@@ -51,12 +51,10 @@ pub enum AnalysisError {
     TooLarge(#[from] photonet_sim::memory::TooLarge),
 }
 
-/// Refuses a system whose box-counting raster or structure cell list (one per worker thread at
-/// a time) would not fit in memory: a frame whose domain is vast against its disks.
+/// Refuses a system whose box-counting raster (one per worker thread at a time) would not fit
+/// in memory: a frame whose domain is vast against its disks.
 pub fn check_memory(net: &Network, options: &AnalysisOptions) -> Result<(), AnalysisError> {
     let threads = rayon::current_num_threads() as f64;
-    let raster = boxcount::raster_bytes(net, &options.boxcount);
-    let cells = structure::cell_list_bytes(net, &options.structure);
     photonet_sim::memory::check(
         || {
             format!(
@@ -66,7 +64,7 @@ pub fn check_memory(net: &Network, options: &AnalysisOptions) -> Result<(), Anal
                 net.len()
             )
         },
-        threads * raster.max(cells),
+        threads * boxcount::raster_bytes(net, &options.boxcount),
     )?;
     Ok(())
 }

@@ -90,7 +90,7 @@ impl StructureSums {
         // Number density in particles per d̄².
         let density = net.len() as f64 * d_mean * d_mean / dom.area();
         self.centre_density += central.iter().filter(|&&c| c).count() as f64 * density;
-        for_pairs_within(net, r_max, |i, j, r| {
+        crate::spatial::pairs_within(&net.x, &net.y, r_max, |i, j, r| {
             let bin = ((r / d_mean / dr) as usize).min(self.params.bins - 1);
             self.pairs_central[bin] +=
                 f64::from(u8::from(central[i])) + f64::from(u8::from(central[j]));
@@ -150,53 +150,6 @@ impl StructureSums {
             g_f,
             q6: self.q6_sum / self.q6_count as f64,
             q6_particles: self.q6_count,
-        }
-    }
-}
-
-/// Bytes of the cell list of [`for_pairs_within`] for `net`: an empty `Vec` (24 bytes) per
-/// cell of side r_max over the domain, plus the particles' indices.
-pub fn cell_list_bytes(net: &Network, params: &StructureParams) -> f64 {
-    let r_max = params.r_max * net.mean_diameter();
-    let d = net.domain;
-    24.0 * (d.width() / r_max + 2.0) * (d.height() / r_max + 2.0) + 8.0 * net.len() as f64
-}
-
-/// Calls `visit(i, j, r_ij)` for every pair i < j closer than `r_max`, through a cell list.
-fn for_pairs_within(net: &Network, r_max: f64, mut visit: impl FnMut(usize, usize, f64)) {
-    let dom = net.domain;
-    let x_lo = net.x.iter().copied().fold(dom.x0, f64::min);
-    let y_lo = net.y.iter().copied().fold(dom.y0, f64::min);
-    let x_hi = net.x.iter().copied().fold(dom.x1, f64::max);
-    let y_hi = net.y.iter().copied().fold(dom.y1, f64::max);
-    let nx = (((x_hi - x_lo) / r_max).floor() as usize + 1).max(1);
-    let ny = (((y_hi - y_lo) / r_max).floor() as usize + 1).max(1);
-    let cell_of = |k: usize| {
-        let cx = (((net.x[k] - x_lo) / r_max) as usize).min(nx - 1);
-        let cy = (((net.y[k] - y_lo) / r_max) as usize).min(ny - 1);
-        (cx, cy)
-    };
-    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); nx * ny];
-    for k in 0..net.len() {
-        let (cx, cy) = cell_of(k);
-        cells[cy * nx + cx].push(k);
-    }
-    let r2 = r_max * r_max;
-    for i in 0..net.len() {
-        let (cx, cy) = cell_of(i);
-        for oy in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-            for ox in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
-                for &j in &cells[oy * nx + ox] {
-                    if j <= i {
-                        continue;
-                    }
-                    let (dx, dy) = (net.x[j] - net.x[i], net.y[j] - net.y[i]);
-                    let d2 = dx * dx + dy * dy;
-                    if d2 < r2 {
-                        visit(i, j, d2.sqrt());
-                    }
-                }
-            }
         }
     }
 }

@@ -12,13 +12,14 @@ use crate::analysis::ensemble::SizeCurves;
 use crate::analysis::fit::LinearFit;
 use crate::analysis::network::{Network, SpanRule, DEFAULT_SIDE_TOL};
 use crate::analysis::sweep::{self, LevelStats, Levels};
+use crate::bench::python::{self, PythonPeer};
+use crate::bench::{lammps, time_min};
 use crate::synthetic::{self, ForceModel, Triangular};
-use anyhow::{bail, Context};
+use anyhow::Context;
 use clap::{Args, Subcommand};
 use photonet_sim::render::optics::Optics;
 use rayon::prelude::*;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Arguments of `photonet bench`.
@@ -104,131 +105,16 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     }
 }
 
-/// Minimum wall time of `repeat` runs of `f`, in seconds, and the last result.
-pub(super) fn time_min<T>(repeat: usize, mut f: impl FnMut() -> T) -> (f64, T) {
-    let mut best = f64::MAX;
-    let mut out = None;
-    for _ in 0..repeat.max(1) {
-        let t = Instant::now();
-        let v = f();
-        best = best.min(t.elapsed().as_secs_f64());
-        out = Some(v);
-    }
-    (best, out.expect("at least one run"))
-}
-
-/// The peer's Python, set up on first use.
-fn peer_python(peer: &Path, work: &Path) -> anyhow::Result<PathBuf> {
-    let venv = work.join("python-venv");
-    let python = venv.join("bin/python");
-    let ready = python.exists()
-        && Command::new(&python)
-            .args(["-c", "import numpy, scipy"])
-            .status()
-            .is_ok_and(|s| s.success());
-    if !ready {
-        eprintln!("setting up the Python peer in {} ...", venv.display());
-        let ok = Command::new("python3")
-            .args(["-m", "venv"])
-            .arg(&venv)
-            .status()
-            .context("cannot run python3")?
-            .success();
-        if !ok {
-            bail!("python3 -m venv {} failed", venv.display());
-        }
-        let ok = Command::new(&python)
-            .args(["-m", "pip", "install", "-q", "numpy", "scipy", "-c"])
-            .arg(peer.join("requirements.txt"))
-            .status()
-            .context("cannot run pip")?
-            .success();
-        if !ok {
-            bail!("pip install of the peer's requirements failed");
-        }
-    }
-    Ok(python)
-}
-
-/// Reads the peer generator's `particles.csv` and `contacts.csv` (header `i,j`) into a network.
-fn read_peer_input(dir: &Path) -> anyhow::Result<Network> {
-    let path = dir.join("particles.csv");
-    let mut rdr = csv::Reader::from_path(&path).with_context(|| path.display().to_string())?;
-    let (mut x, mut y, mut r, mut force) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for row in rdr.records() {
-        let row = row.with_context(|| path.display().to_string())?;
-        let v = |k: usize| -> anyhow::Result<f64> {
-            row[k]
-                .parse()
-                .with_context(|| format!("{}: bad number", path.display()))
-        };
-        x.push(v(1)?);
-        y.push(v(2)?);
-        r.push(v(3)?);
-        force.push(v(4)?);
-    }
-    let path = dir.join("contacts.csv");
-    let mut rdr = csv::Reader::from_path(&path).with_context(|| path.display().to_string())?;
-    let mut edges = Vec::new();
-    for row in rdr.records() {
-        let row = row.with_context(|| path.display().to_string())?;
-        edges.push((row[0].parse()?, row[1].parse()?));
-    }
-    let mut particles = crate::frame::Particles::default();
-    for k in 0..x.len() {
-        particles.push(k as u64, x[k], y[k], r[k], force[k]);
-    }
-    let domain = synthetic::bounding_box(&particles);
-    Ok(Network::new(
-        x,
-        y,
-        r,
-        &force,
-        &edges,
-        domain,
-        DEFAULT_SIDE_TOL,
-    )?)
-}
-
-/// The peer's minimum time from its report line `[method] 501 thresholds: min 0.223s ...`.
-fn peer_time(output: &str, method: &str) -> Option<f64> {
-    let line = output
-        .lines()
-        .find(|l| l.starts_with(&format!("[{method:8}]")))?;
-    let rest = line.split("min ").nth(1)?;
-    rest.split('s').next()?.trim().parse().ok()
-}
-
-/// Compares our sweep with the peer's `S_F.csv`; returns the number of levels that differ.
-fn compare_with_peer(stats: &[LevelStats], path: &Path) -> anyhow::Result<usize> {
-    let mut rdr = csv::Reader::from_path(path).with_context(|| path.display().to_string())?;
-    let mut differ = 0;
-    for (k, row) in rdr.records().enumerate() {
-        let row = row?;
-        let int = |c: usize| row[c].parse::<u32>().unwrap_or(u32::MAX);
-        let s: f64 = row[6].parse().unwrap_or(f64::NAN);
-        let ours = stats.get(k).context("the peer has more levels")?;
-        let same = int(1) == ours.kept
-            && int(2) == ours.clusters
-            && int(3) == ours.largest
-            && int(4) == ours.spanning
-            && int(5) == ours.spanning_size
-            && (s - ours.mean_cluster_size()).abs() <= 1e-9 * s.abs().max(1.0);
-        differ += usize::from(!same);
-    }
-    Ok(differ)
-}
-
 fn analysis(args: &AnalysisBench) -> anyhow::Result<()> {
     let levels = Levels::default();
     std::fs::create_dir_all(&args.work).with_context(|| args.work.display().to_string())?;
     let python = if args.no_peer {
         None
     } else {
-        match peer_python(&args.peer, &args.work) {
+        match PythonPeer::setup(&args.peer, &args.work) {
             Ok(p) => Some(p),
             Err(e) => {
-                println!("peer unavailable: {e:#}");
+                println!("peer unavailable: {e}");
                 None
             }
         }
@@ -237,27 +123,7 @@ fn analysis(args: &AnalysisBench) -> anyhow::Result<()> {
     for side in [100usize, 316] {
         let data = args.work.join(format!("tri{side}"));
         let net = match &python {
-            Some(py) => {
-                let ok = Command::new(py)
-                    .arg(args.peer.join("gen_synthetic.py"))
-                    .args([
-                        "--nx",
-                        &side.to_string(),
-                        "--ny",
-                        &side.to_string(),
-                        "--out",
-                    ])
-                    .arg(&data)
-                    .output()
-                    .context("cannot run the peer's generator")?;
-                if !ok.status.success() {
-                    bail!(
-                        "gen_synthetic.py failed: {}",
-                        String::from_utf8_lossy(&ok.stderr)
-                    );
-                }
-                read_peer_input(&data)?
-            }
+            Some(py) => py.generate(side, &data)?,
             None => {
                 let frame =
                     synthetic::triangular(&Triangular::square(side, ForceModel::Site, 12345));
@@ -286,31 +152,10 @@ fn analysis(args: &AnalysisBench) -> anyhow::Result<()> {
         );
         if let Some(py) = &python {
             let out_csv = data.join("S_F.csv");
-            let run = Command::new(py)
-                .arg(args.peer.join("clusters_ref.py"))
-                .arg(data.join("particles.csv"))
-                .arg(data.join("contacts.csv"))
-                .args([
-                    "--method",
-                    "csgraph",
-                    "--repeat",
-                    &args.repeat.to_string(),
-                    "--out",
-                ])
-                .arg(&out_csv)
-                .output()
-                .context("cannot run clusters_ref.py")?;
-            let text = String::from_utf8_lossy(&run.stdout).to_string();
-            let nz = Command::new(py)
-                .arg(args.peer.join("clusters_ref.py"))
-                .arg(data.join("particles.csv"))
-                .arg(data.join("contacts.csv"))
-                .args(["--method", "nz", "--repeat", &args.repeat.to_string()])
-                .output()
-                .context("cannot run clusters_ref.py")?;
-            let nz_text = String::from_utf8_lossy(&nz.stdout).to_string();
-            let differ = compare_with_peer(&stats, &out_csv)?;
-            match (peer_time(&text, "csgraph"), peer_time(&nz_text, "nz")) {
+            let (cs, text) = py.sweep(&data, "csgraph", args.repeat, Some(&out_csv))?;
+            let (nz, nz_text) = py.sweep(&data, "nz", args.repeat, None)?;
+            let differ = python::differing_levels(&stats, &out_csv)?;
+            match (cs, nz) {
                 (Some(cs), Some(nzt)) => println!(
                     "  peer (Python) on the same input: per-level scipy {:.1} ms ({:.0}x slower), \
                      one-pass {:.1} ms ({:.0}x slower); levels that differ: {differ} of {}",
@@ -433,7 +278,7 @@ fn dem(args: &DemBench) -> anyhow::Result<()> {
         );
         ours.push(rate);
         if !args.no_peer {
-            match lammps(&args.peer, l, steps, params.skin) {
+            match lammps::run(&args.peer, l, steps, params.skin) {
                 Ok((rate, report)) => {
                     if round == 1 {
                         for line in report.lines() {
@@ -443,7 +288,7 @@ fn dem(args: &DemBench) -> anyhow::Result<()> {
                     println!("round {round}: LAMMPS {rate:.0} particle-steps/s");
                     peer.push(rate);
                 }
-                Err(e) => println!("LAMMPS peer: {e:#}"),
+                Err(e) => println!("LAMMPS peer: {e}"),
             }
         }
     }
@@ -506,36 +351,6 @@ fn dem(args: &DemBench) -> anyhow::Result<()> {
     let ours = ours_best;
     println!("particle-steps/s: {ours:.0}");
     Ok(())
-}
-
-/// One run of the LAMMPS peer's `run.sh` at wall length `l` with Verlet skin `skin`, timing
-/// `steps` steps: its
-/// particle-steps per second and its report.
-fn lammps(peer: &Path, l: usize, steps: u64, skin: f64) -> anyhow::Result<(f64, String)> {
-    let script = peer.join("run.sh");
-    let out = Command::new("bash")
-        .arg(&script)
-        .arg(l.to_string())
-        .env("NBENCH", steps.to_string())
-        .env("SKIN", skin.to_string())
-        .output()
-        .with_context(|| format!("cannot run {}", script.display()))?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    if !out.status.success() {
-        let err = String::from_utf8_lossy(&out.stderr);
-        anyhow::bail!(
-            "{} failed: {}",
-            script.display(),
-            err.lines().last().unwrap_or("")
-        );
-    }
-    let rate = text
-        .lines()
-        .rev()
-        .find_map(|l| l.strip_prefix("particle-steps/s: "))
-        .and_then(|v| v.trim().parse::<f64>().ok())
-        .with_context(|| format!("{} printed no particle-steps/s line", script.display()))?;
-    Ok((rate, text.into_owned()))
 }
 
 /// A reference packing of L = 50 (1999 disks) compressed quickly to ρ = 0.9, rendered with the

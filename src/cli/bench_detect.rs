@@ -8,7 +8,7 @@
 //! analysed once more with every disk's contact forces fitted (`photonet detect --optics`), up to
 //! 4 Mpx.
 
-use super::bench::time_min;
+use crate::bench::time_min;
 use crate::picture;
 use crate::pipeline::analyse;
 use crate::validation::{self as validate, Case};

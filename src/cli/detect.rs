@@ -3,8 +3,9 @@
 use super::output::OutputDir;
 use super::progress;
 use crate::detect::contacts::{self, ContactRule};
-use crate::detect::disks::{RadiusRange, Region, Roi};
+use crate::detect::disks::{RadiusRange, Region};
 use crate::detect::{overlay, DetectSettings, Found, PictureKind};
+use crate::frame::Domain;
 use crate::picture::{self, Channel};
 use crate::pipeline::{self, Settings};
 use crate::stress::calibration::{Calibration, MeasureSettings};
@@ -148,7 +149,7 @@ impl DetectArgs {
         let region = match &self.roi {
             Some(v) if v.len() != 4 => bail!("--roi: expected x0,y0,x1,y1, got {v:?}"),
             Some(v) => {
-                let roi = Roi {
+                let roi = Domain {
                     x0: v[0],
                     y0: v[1],
                     x1: v[2],

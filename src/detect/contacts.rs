@@ -36,25 +36,25 @@ pub struct ContactRule {
     pub darkness_max: Option<f64>,
 }
 
-/// Levels of the detection image: inside disks and in the gaps between them.
+/// Intensity levels of the detection image: inside disks and in the gaps between them.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Levels {
+pub struct PictureLevels {
     /// Typical intensity inside a disk.
     pub disk: f64,
     /// Typical intensity of a wide gap.
     pub gap: f64,
 }
 
-impl Levels {
+impl PictureLevels {
     /// The median intensity at the disks' centres and the 2nd percentile of the picture.
-    pub fn measure(image: &GreyImage, disks: &[Disk]) -> Levels {
+    pub fn measure(image: &GreyImage, disks: &[Disk]) -> PictureLevels {
         let mut centres: Vec<f64> = disks
             .iter()
             .filter_map(|d| super::refine::sample(image, d.circle.x, d.circle.y))
             .collect();
         centres.sort_unstable_by(f64::total_cmp);
         let [gap] = super::percentiles(&image.data, [0.02]);
-        Levels {
+        PictureLevels {
             disk: centres.get(centres.len() / 2).copied().unwrap_or(1.0),
             gap: gap as f64,
         }
@@ -73,7 +73,7 @@ pub fn gap_darkness(
     b: Circle,
     x: f64,
     y: f64,
-    levels: Levels,
+    levels: PictureLevels,
 ) -> f64 {
     let d = (b.x - a.x).hypot(b.y - a.y);
     let (ux, uy) = ((b.x - a.x) / d, (b.y - a.y) / d);
@@ -120,7 +120,7 @@ pub fn contacts(
     stress: &GreyImage,
     rule: ContactRule,
 ) -> Vec<Contact> {
-    let levels = Levels::measure(detect_on, disks);
+    let levels = PictureLevels::measure(detect_on, disks);
     let circles: Vec<Circle> = disks.iter().map(|d| d.circle).collect();
     let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
     close_pairs(&circles, 2.0 * max_r + rule.tol_px, |a, b| {

@@ -3,6 +3,7 @@
 
 use super::hough::{self, Circle, Foreground};
 use super::refine::{self, Refined};
+use crate::frame::Domain;
 use crate::picture::GreyImage;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -24,26 +25,13 @@ pub fn smallest_diameter(classes: &[RadiusRange]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// A rectangle in pixel coordinates.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Roi {
-    /// Left, pixels.
-    pub x0: f64,
-    /// Top, pixels.
-    pub y0: f64,
-    /// Right, pixels.
-    pub x1: f64,
-    /// Bottom, pixels.
-    pub y1: f64,
-}
-
 /// Where the packing is.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Region {
     /// Every disk found.
     Everything,
-    /// Disks whose centre lies in this rectangle.
-    Roi(Roi),
+    /// Disks whose centre lies in this rectangle, pixels (y down: y0 is the top).
+    Roi(Domain),
     /// The largest cluster of touching disks (the packing inside its container): lone disks
     /// and circles found on the container or outside it are left out.
     LargestCluster,
@@ -109,27 +97,22 @@ const MAX_OVERLAP_FRACTION: f64 = 0.3;
 /// [`Region::LargestCluster`].
 const CLUSTER_GAP_FRACTION: f64 = 0.3;
 
-/// Pairs (i, j), i < j, of circles whose centres are closer than `reach(i, j)`; a sweep over
-/// the circles sorted by x, since `reach` never exceeds `max_reach`.
+/// Pairs (i, j), i < j, of circles whose centres are closer than `reach(i, j)`, sorted;
+/// `reach` never exceeds `max_reach`.
 pub fn close_pairs(
     circles: &[Circle],
     max_reach: f64,
     reach: impl Fn(usize, usize) -> f64,
 ) -> Vec<(usize, usize)> {
-    let mut order: Vec<usize> = (0..circles.len()).collect();
-    order.sort_by(|&a, &b| circles[a].x.total_cmp(&circles[b].x));
+    let x: Vec<f64> = circles.iter().map(|c| c.x).collect();
+    let y: Vec<f64> = circles.iter().map(|c| c.y).collect();
     let mut pairs = Vec::new();
-    for (k, &a) in order.iter().enumerate() {
-        for &b in &order[k + 1..] {
-            if circles[b].x - circles[a].x >= max_reach {
-                break;
-            }
-            let d = (circles[a].x - circles[b].x).hypot(circles[a].y - circles[b].y);
-            if d < reach(a, b) {
-                pairs.push((a.min(b), a.max(b)));
-            }
+    crate::spatial::pairs_within(&x, &y, max_reach, |a, b, _| {
+        let d = (circles[a].x - circles[b].x).hypot(circles[a].y - circles[b].y);
+        if d < reach(a, b) {
+            pairs.push((a, b));
         }
-    }
+    });
     pairs.sort_unstable();
     pairs
 }
@@ -351,7 +334,7 @@ fn region_mask(disks: &[Disk], region: Region) -> Vec<bool> {
             .iter()
             .map(|d| {
                 let c = d.circle;
-                c.x >= roi.x0 && c.x < roi.x1 && c.y >= roi.y0 && c.y < roi.y1
+                roi.contains(c.x, c.y)
             })
             .collect(),
         Region::LargestCluster => {

@@ -178,26 +178,13 @@ pub fn find(
 
 /// The packing's domain: the region of interest, or the bounding box of the disks.
 fn domain(detection: &Detection, region: Region) -> Domain {
-    if let Region::Roi(r) = region {
-        return Domain {
-            x0: r.x0,
-            y0: r.y0,
-            x1: r.x1,
-            y1: r.y1,
-        };
+    match region {
+        Region::Roi(roi) => roi,
+        _ => Domain::around(
+            detection
+                .disks
+                .iter()
+                .map(|d| [d.circle.x, d.circle.y, d.circle.r]),
+        ),
     }
-    let mut d = Domain {
-        x0: f64::INFINITY,
-        y0: f64::INFINITY,
-        x1: f64::NEG_INFINITY,
-        y1: f64::NEG_INFINITY,
-    };
-    for disk in &detection.disks {
-        let c = disk.circle;
-        d.x0 = d.x0.min(c.x - c.r);
-        d.y0 = d.y0.min(c.y - c.r);
-        d.x1 = d.x1.max(c.x + c.r);
-        d.y1 = d.y1.max(c.y + c.r);
-    }
-    d
 }

@@ -85,6 +85,23 @@ impl Domain {
     pub fn area(&self) -> f64 {
         self.width() * self.height()
     }
+    /// The smallest box holding every disk (x, y, r) whole (an inverted box for none).
+    pub fn around(disks: impl Iterator<Item = [f64; 3]>) -> Domain {
+        disks.fold(
+            Domain {
+                x0: f64::INFINITY,
+                y0: f64::INFINITY,
+                x1: f64::NEG_INFINITY,
+                y1: f64::NEG_INFINITY,
+            },
+            |d, [x, y, r]| Domain {
+                x0: d.x0.min(x - r),
+                y0: d.y0.min(y - r),
+                x1: d.x1.max(x + r),
+                y1: d.y1.max(y + r),
+            },
+        )
+    }
     /// Whether the point lies in `[x0, x1) × [y0, y1)`.
     pub fn contains(&self, x: f64, y: f64) -> bool {
         x >= self.x0 && x < self.x1 && y >= self.y0 && y < self.y1
@@ -177,6 +194,12 @@ impl Particles {
     pub fn is_empty(&self) -> bool {
         self.id.is_empty()
     }
+    /// The smallest box holding every disk whole: min(x − r) … max(x + r), likewise in y
+    /// (empty particles give an inverted box).
+    pub fn bounding_box(&self) -> Domain {
+        Domain::around((0..self.len()).map(|k| [self.x[k], self.y[k], self.r[k]]))
+    }
+
     /// Appends one particle with no optional columns.
     pub fn push(&mut self, id: u64, x: f64, y: f64, r: f64, force: f64) {
         self.id.push(id);

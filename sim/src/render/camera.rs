@@ -207,26 +207,7 @@ impl DiskGrid {
         let p = &frame.particles;
         let r_max = p.r.iter().copied().fold(0.0, f64::max);
         let cell = 2.0 * r_max;
-        let x0 =
-            p.x.iter()
-                .zip(&p.r)
-                .map(|(x, r)| x - r)
-                .fold(f64::MAX, f64::min);
-        let y0 =
-            p.y.iter()
-                .zip(&p.r)
-                .map(|(y, r)| y - r)
-                .fold(f64::MAX, f64::min);
-        let x1 =
-            p.x.iter()
-                .zip(&p.r)
-                .map(|(x, r)| x + r)
-                .fold(f64::MIN, f64::max);
-        let y1 =
-            p.y.iter()
-                .zip(&p.r)
-                .map(|(y, r)| y + r)
-                .fold(f64::MIN, f64::max);
+        let Domain { x0, y0, x1, y1 } = p.bounding_box();
         let nx = ((x1 - x0) / cell) as usize + 1;
         let ny = ((y1 - y0) / cell) as usize + 1;
         let mut lists: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
