@@ -6,8 +6,7 @@
 
 use crate::analysis::Report;
 use serde_json::{json, Value};
-use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The summary as JSON; `inputs` is stored under `inputs`.
 pub fn summary(report: &Report, inputs: Value) -> Value {
@@ -51,22 +50,78 @@ pub fn summary(report: &Report, inputs: Value) -> Value {
     })
 }
 
+/// A report file that could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: cannot write: {message}")]
+pub struct ReportError {
+    /// The file.
+    pub path: PathBuf,
+    /// Why.
+    pub message: String,
+}
+
+/// One CSV table of the report, written through the csv crate (quoting, errors with the path).
+struct Table {
+    path: PathBuf,
+    writer: csv::Writer<std::fs::File>,
+}
+
+impl Table {
+    fn create(dir: &Path, name: &str, header: &[&str]) -> Result<Table, ReportError> {
+        let path = dir.join(name);
+        let writer = csv::Writer::from_path(&path).map_err(|e| ReportError {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        let mut table = Table { path, writer };
+        table.row(header.iter().map(|h| h.to_string()))?;
+        Ok(table)
+    }
+
+    fn row(&mut self, fields: impl IntoIterator<Item = String>) -> Result<(), ReportError> {
+        let record: Vec<String> = fields.into_iter().collect();
+        self.writer.write_record(&record).map_err(|e| self.error(e))
+    }
+
+    fn finish(mut self) -> Result<(), ReportError> {
+        self.writer.flush().map_err(|e| self.error(e))
+    }
+
+    fn error(&self, e: impl std::fmt::Display) -> ReportError {
+        ReportError {
+            path: self.path.clone(),
+            message: e.to_string(),
+        }
+    }
+}
+
 /// Writes `summary.json` and the CSV tables into `dir`.
-pub fn write(report: &Report, inputs: Value, dir: &Path) -> std::io::Result<()> {
-    let text = serde_json::to_string_pretty(&summary(report, inputs))?;
-    std::fs::write(dir.join("summary.json"), text + "\n")?;
+pub fn write(report: &Report, inputs: Value, dir: &Path) -> Result<(), ReportError> {
+    let summary_path = dir.join("summary.json");
+    let failed = |message: String| ReportError {
+        path: summary_path.clone(),
+        message,
+    };
+    let text = serde_json::to_string_pretty(&summary(report, inputs))
+        .map_err(|e| failed(e.to_string()))?;
+    std::fs::write(&summary_path, text + "\n").map_err(|e| failed(e.to_string()))?;
     let levels = report.options.levels;
 
-    let mut out = csv_file(dir, "curves.csv", "size,F,S,P")?;
+    let mut out = Table::create(dir, "curves.csv", &["size", "F", "S", "P"])?;
     for s in &report.sizes {
         for k in 0..levels.count {
             let c = &s.curves;
-            writeln!(out, "{},{},{},{}", c.label, levels.value(k), c.s[k], c.p[k])?;
+            out.row([
+                c.label.clone(),
+                levels.value(k).to_string(),
+                c.s[k].to_string(),
+                c.p[k].to_string(),
+            ])?;
         }
     }
-    out.flush()?;
+    out.finish()?;
 
-    let mut out = csv_file(dir, "ns.csv", "size,F,s,n_s,n_s_spanning")?;
+    let mut out = Table::create(dir, "ns.csv", &["size", "F", "s", "n_s", "n_s_spanning"])?;
     for s in &report.sizes {
         let Some(k) = s.ns_level else { continue };
         let systems = s.curves.frames as f64;
@@ -77,48 +132,41 @@ pub fn write(report: &Report, inputs: Value, dir: &Path) -> std::io::Result<()> 
             let per = |h: &std::collections::BTreeMap<u32, u64>| {
                 h.get(&size).copied().unwrap_or(0) as f64 / systems
             };
-            writeln!(
-                out,
-                "{},{},{size},{},{}",
-                s.curves.label,
-                levels.value(k),
-                per(&s.ns),
-                per(&s.ns_spanning)
-            )?;
+            out.row([
+                s.curves.label.clone(),
+                levels.value(k).to_string(),
+                size.to_string(),
+                per(&s.ns).to_string(),
+                per(&s.ns_spanning).to_string(),
+            ])?;
         }
     }
-    out.flush()?;
+    out.finish()?;
 
     if let Some(c) = &report.collapse {
-        let mut out = csv_file(dir, "err_min.csv", "f_c,err_min,nu")?;
+        let mut out = Table::create(dir, "err_min.csv", &["f_c", "err_min", "nu"])?;
         for (f_c, (e, nu)) in c.f_c_grid.iter().zip(&c.profile) {
-            writeln!(out, "{f_c},{e},{nu}")?;
+            out.row([f_c.to_string(), e.to_string(), nu.to_string()])?;
         }
-        out.flush()?;
+        out.finish()?;
     }
     if let Some(f) = &report.fractal {
-        let mut out = csv_file(dir, "boxcount.csv", "eps,N")?;
+        let mut out = Table::create(dir, "boxcount.csv", &["eps", "N"])?;
         for (e, n) in f.example.eps.iter().zip(&f.example.count) {
-            writeln!(out, "{e},{n}")?;
+            out.row([e.to_string(), n.to_string()])?;
         }
-        out.flush()?;
+        out.finish()?;
     }
     if let Some(st) = &report.structure {
-        let mut out = csv_file(dir, "structure.csv", "r,g,g_f")?;
+        let mut out = Table::create(dir, "structure.csv", &["r", "g", "g_f"])?;
         for k in 0..st.r.len() {
-            writeln!(out, "{},{},{}", st.r[k], st.g[k], st.g_f[k])?;
+            out.row([
+                st.r[k].to_string(),
+                st.g[k].to_string(),
+                st.g_f[k].to_string(),
+            ])?;
         }
-        out.flush()?;
+        out.finish()?;
     }
     Ok(())
-}
-
-fn csv_file(
-    dir: &Path,
-    name: &str,
-    header: &str,
-) -> std::io::Result<std::io::BufWriter<std::fs::File>> {
-    let mut out = std::io::BufWriter::new(std::fs::File::create(dir.join(name))?);
-    writeln!(out, "{header}")?;
-    Ok(out)
 }

@@ -8,6 +8,11 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// A setting out of its range; the message names the setting and the range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct InvalidSetting(pub String);
+
 /// One of the paper's four systems, or custom parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -106,7 +111,11 @@ impl Params {
     }
 
     /// Checks every range; the message names the parameter.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), InvalidSetting> {
+        self.check_ranges().map_err(InvalidSetting)
+    }
+
+    fn check_ranges(&self) -> Result<(), String> {
         let bad = |name: &str, v: f64, want: &str| Err(format!("{name} = {v}: must be {want}"));
         if self.l < 4 {
             return Err(format!("L = {}: must be at least 4", self.l));

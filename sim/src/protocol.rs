@@ -24,7 +24,7 @@ pub const MAX_OVERLAP: f64 = 0.5;
 pub enum SimError {
     /// The parameters are out of range.
     #[error("invalid parameters: {0}")]
-    Params(String),
+    Params(#[from] crate::params::InvalidSetting),
     /// The integration broke down.
     #[error("blow-up at step {steps} (ρ = {rho:.4}): {what}; parameters {params}")]
     BlowUp {
@@ -101,9 +101,11 @@ impl Run {
         seed: u64,
         realization: u64,
     ) -> Result<Run, SimError> {
-        params.check().map_err(SimError::Params)?;
+        params.check()?;
         if params.vc <= 0.0 {
-            return Err(SimError::Params("vc must be > 0 for a compression".into()));
+            return Err(SimError::Params(crate::params::InvalidSetting(
+                "vc must be > 0 for a compression".into(),
+            )));
         }
         let mut targets = targets.to_vec();
         targets.sort_by(f64::total_cmp);
@@ -111,10 +113,10 @@ impl Run {
             .iter()
             .find(|&&t| t <= params.rho_start || t > params.rho_end)
         {
-            return Err(SimError::Params(format!(
+            return Err(SimError::Params(crate::params::InvalidSetting(format!(
                 "target ρ = {t} lies outside ({}, {}]",
                 params.rho_start, params.rho_end
-            )));
+            ))));
         }
         Ok(Run {
             system: System::new(params, seed),

@@ -236,7 +236,7 @@ fn dem(args: &DemBench) -> anyhow::Result<()> {
     if let Some(skin) = args.skin {
         params.skin = skin;
     }
-    params.check().map_err(anyhow::Error::msg)?;
+    params.check()?;
     let steps = args
         .steps
         .unwrap_or((150_000 * 2500 / (l * l)).max(100) as u64);

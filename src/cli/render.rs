@@ -112,7 +112,7 @@ impl RenderArgs {
             color: self.color,
             margin: self.margin,
         };
-        cam.check().map_err(anyhow::Error::msg)?;
+        cam.check()?;
         Ok(cam)
     }
 }

@@ -136,7 +136,7 @@ impl SimulateArgs {
         if !(self.relax_ke > 0.0 && self.relax_ke.is_finite()) {
             bail!("--relax-ke {}: must be a number > 0", self.relax_ke);
         }
-        p.check().map_err(anyhow::Error::msg)?;
+        p.check()?;
         if p.vc <= 0.0 {
             bail!("--vc must be > 0");
         }

@@ -93,6 +93,15 @@ const MIN_FALL_FRACTION: f64 = 0.25;
 const DUPLICATE_FRACTION: f64 = 0.5;
 /// Two disks may overlap by at most this fraction of the smaller radius.
 const MAX_OVERLAP_FRACTION: f64 = 0.3;
+/// A first-pass circle may end this far outside its class's radius range (fraction of the
+/// range's ends): the final pass checks the range itself.
+const FIRST_PASS_RADIUS_SLACK: f64 = 0.1;
+/// A failed candidate is retried from the class's middle radius at its centre and this
+/// fraction of that radius to each side (the accumulator's offset for small disks).
+const RETRY_SHIFT_FRACTION: f64 = 0.25;
+/// Circles within half the smallest radius of touching are each other's neighbours in the
+/// refinement (their rims are masked from each other's rays).
+const NEIGHBOUR_SLACK_FRACTION: f64 = 0.5;
 /// Disks closer than r_i + r_j + this fraction of the smaller radius are one cluster for
 /// [`Region::LargestCluster`].
 const CLUSTER_GAP_FRACTION: f64 = 0.3;
@@ -147,7 +156,8 @@ fn rim_contrast(image: &GreyImage, candidates: &[Circle]) -> f64 {
 
 /// Refines every circle with the others as neighbours.
 fn refine_all(image: &GreyImage, circles: &[Circle], min_fall: f64) -> Vec<Option<Refined>> {
-    let slack = 0.5 * circles.iter().map(|c| c.r).fold(f64::INFINITY, f64::min);
+    let slack =
+        NEIGHBOUR_SLACK_FRACTION * circles.iter().map(|c| c.r).fold(f64::INFINITY, f64::min);
     let neighbours = neighbour_lists(circles, slack.max(1.0));
     circles
         .par_iter()
@@ -169,11 +179,11 @@ fn first_pass(
 ) -> Result<Refined, Option<Refined>> {
     let accept = |r: &Refined| {
         r.support >= MIN_FIRST_SUPPORT
-            && r.circle.r >= 0.9 * range.min
-            && r.circle.r <= 1.1 * range.max
+            && r.circle.r >= (1.0 - FIRST_PASS_RADIUS_SLACK) * range.min
+            && r.circle.r <= (1.0 + FIRST_PASS_RADIUS_SLACK) * range.max
     };
     let middle = 0.5 * (range.min + range.max);
-    let shift = 0.25 * middle;
+    let shift = RETRY_SHIFT_FRACTION * middle;
     let starts = [
         c,
         Circle { r: middle, ..c },

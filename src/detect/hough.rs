@@ -60,6 +60,26 @@ const MEAN_WINDOW_DIAMETERS: f64 = 2.0;
 const COARSE_RADIUS_PX: f64 = 12.0;
 /// Smoothing of the mask, pixels.
 const MASK_SIGMA_PX: f64 = 1.0;
+/// A polarized picture's background is this percentile (the darkest gaps) …
+const BACKGROUND_PERCENTILE: f64 = 0.02;
+/// … and its noise is measured on the pixels below this percentile (gaps only, no disk).
+const NOISE_PERCENTILE: f64 = 0.1;
+/// The median absolute deviation times this is the standard deviation of Gaussian noise.
+const MAD_TO_SIGMA: f64 = 1.4826;
+/// Foreground lies this many standard deviations of the smoothed noise above the background …
+const NOISE_SIGMAS: f64 = 6.0;
+/// … and at least one 8-bit grey level above it.
+const MIN_STEP: f64 = 1.0 / 255.0;
+/// Distance-map peaks count from this fraction of r_min deep (a disk's centre, not a neck) …
+const PEAK_DEPTH_FRACTION: f64 = 0.7;
+/// … up to this fraction of r_max (deeper is a merged blob, not one disk).
+const PEAK_MAX_FRACTION: f64 = 1.15;
+/// A distance-map peak within this fraction of r_min of a transform candidate adds nothing …
+const PEAK_NEAR_CANDIDATE: f64 = 0.2;
+/// … nor one within this fraction of r_min of a deeper peak (one plateau).
+const PEAK_NEAR_PEAK: f64 = 0.5;
+/// The accumulator threshold never falls below this many votes (tiny radii).
+const MIN_VOTES: f64 = 4.0;
 
 /// How the disks stand out of the picture the candidates are searched on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -111,7 +131,8 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
         Foreground::AboveBackground => {
             let smooth = gaussian(raw)?;
             let (s, r) = (smooth.data_typed::<f32>()?, raw.data_typed::<f32>()?);
-            let [background, dark] = super::percentiles(s, [0.02, 0.1]);
+            let [background, dark] =
+                super::percentiles(s, [BACKGROUND_PERCENTILE, NOISE_PERCENTILE]);
             let residual: Vec<f32> = s
                 .iter()
                 .zip(r)
@@ -119,10 +140,10 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
                 .map(|(a, b)| (b - a).abs())
                 .collect();
             let [median] = super::percentiles(&residual, [0.5]);
-            let noise = 1.4826 * median as f64;
+            let noise = MAD_TO_SIGMA * median as f64;
             // A Gaussian of σ px averages over about 4π σ² pixels.
             let smoothed_noise = noise / (4.0 * std::f64::consts::PI).sqrt() / MASK_SIGMA_PX;
-            let level = background as f64 + (6.0 * smoothed_noise).max(1.0 / 255.0);
+            let level = background as f64 + (NOISE_SIGMAS * smoothed_noise).max(MIN_STEP);
             core::compare(&smooth, &core::Scalar::all(level), &mut mask, core::CMP_GT)?;
         }
     }
@@ -144,7 +165,8 @@ fn gaussian(image: &Mat) -> opencv::Result<Mat> {
     Ok(smooth)
 }
 
-/// Centres where the mask's distance to the background peaks within [0.7 r_min, 1.15 r_max]:
+/// Centres where the mask's distance to the background peaks within
+/// [[`PEAK_DEPTH_FRACTION`] r_min, [`PEAK_MAX_FRACTION`] r_max]:
 /// a second source of candidates for small disks, whose accumulator peaks can sit a quarter
 /// radius off. A disk's distance map peaks at its centre even where it touches neighbours
 /// (the neck at a contact is narrow).
@@ -178,7 +200,7 @@ fn distance_peaks(mask: &Mat, r_min: f64, r_max: f64) -> opencv::Result<Vec<Circ
     let mut deep = Mat::default();
     core::compare(
         &distance,
-        &core::Scalar::all(0.7 * r_min),
+        &core::Scalar::all(PEAK_DEPTH_FRACTION * r_min),
         &mut deep,
         core::CMP_GE,
     )?;
@@ -189,7 +211,7 @@ fn distance_peaks(mask: &Mat, r_min: f64, r_max: f64) -> opencv::Result<Vec<Circ
     let mut out = Vec::new();
     for p in points.iter() {
         let d = *distance.at_2d::<f32>(p.y, p.x)? as f64;
-        if d <= 1.15 * r_max {
+        if d <= PEAK_MAX_FRACTION * r_max {
             out.push(Circle {
                 x: p.x as f64 + 0.5,
                 y: p.y as f64 + 0.5,
@@ -240,7 +262,7 @@ pub fn find_circles(
             DP,
             MIN_DISTANCE * r_min,
             CANNY_HIGH,
-            (VOTE_FRACTION * 2.0 * std::f64::consts::PI * r_min).max(4.0),
+            (VOTE_FRACTION * 2.0 * std::f64::consts::PI * r_min).max(MIN_VOTES),
             r_min.floor() as i32,
             r_max.ceil() as i32,
         )?;
@@ -261,10 +283,10 @@ pub fn find_circles(
             let distance = |c: &Circle| (c.x - p.x).hypot(c.y - p.y);
             if !circles[..hough_count]
                 .iter()
-                .any(|c| distance(c) < 0.2 * r_min)
+                .any(|c| distance(c) < PEAK_NEAR_CANDIDATE * r_min)
                 && !circles[hough_count..]
                     .iter()
-                    .any(|c| distance(c) < 0.5 * r_min)
+                    .any(|c| distance(c) < PEAK_NEAR_PEAK * r_min)
             {
                 circles.push(p);
             }

@@ -151,6 +151,26 @@ fn robust_fit(points: &[(f64, f64)], start: Circle) -> Option<(Circle, f64)> {
     (c.r > 0.0 && c.x.is_finite() && c.y.is_finite()).then_some((c, scale))
 }
 
+/// Rays are spaced about this many pixels apart along the rim …
+const RAY_SPACING_PX: f64 = 1.5;
+/// … between these many rays (small disks still get a robust fit; large ones no waste).
+const RAYS: (usize, usize) = (24, 240);
+/// Half-width of the rays masked around a neighbour's direction, radians: √(2/r), clamped to
+/// this range (the arc a touching neighbour's rim crosses).
+const MASK_HALF_ANGLE: (f64, f64) = (0.2, 0.5);
+/// A neighbour faces the disk when its rim comes within this fraction of the smaller radius.
+const FACING_FRACTION: f64 = 0.25;
+/// Refinement passes: a wide search window first, then narrow ones around the fit.
+const PASSES: usize = 3;
+/// Half-width of the first pass's search window, fraction of r (a start a third of a radius
+/// off) …
+const FIRST_WINDOW: f64 = 0.35;
+/// … and of the later passes' (the fit then knows the rim to a pixel or two), at least
+/// [`MIN_WINDOW_PX`].
+const LATER_WINDOW: f64 = 0.12;
+/// Smallest half-width of the search window, pixels.
+const MIN_WINDOW_PX: f64 = 3.0;
+
 /// Refines `start` against `image`; `neighbours` are the nearby circles (the candidate itself
 /// excluded) and `min_fall` the steepness a rim must reach to count.
 pub fn refine(
@@ -159,26 +179,28 @@ pub fn refine(
     neighbours: &[Circle],
     min_fall: f64,
 ) -> Option<Refined> {
-    let alpha = (2.0 / start.r).sqrt().clamp(0.2, 0.5);
+    let alpha = (2.0 / start.r)
+        .sqrt()
+        .clamp(MASK_HALF_ANGLE.0, MASK_HALF_ANGLE.1);
     let facing: Vec<f64> = neighbours
         .iter()
         .filter(|n| {
             let d = ((n.x - start.x).powi(2) + (n.y - start.y).powi(2)).sqrt();
-            d < start.r + n.r + 0.25 * start.r.min(n.r)
+            d < start.r + n.r + FACING_FRACTION * start.r.min(n.r)
         })
         .map(|n| (n.y - start.y).atan2(n.x - start.x))
         .collect();
-    let rays = ((2.0 * std::f64::consts::PI * start.r / 1.5).round() as usize).clamp(24, 240);
+    let rays = ((2.0 * std::f64::consts::PI * start.r / RAY_SPACING_PX).round() as usize)
+        .clamp(RAYS.0, RAYS.1);
     let mut c = start;
     let mut result = None;
-    for pass in 0..3 {
-        // The first search window allows for a start a third of a radius off; the fit then
-        // knows the rim to a pixel or two.
-        let half = if pass == 0 {
-            (0.35 * c.r).max(3.0)
+    for pass in 0..PASSES {
+        let window = if pass == 0 {
+            FIRST_WINDOW
         } else {
-            (0.12 * c.r).max(3.0)
+            LATER_WINDOW
         };
+        let half = (window * c.r).max(MIN_WINDOW_PX);
         let mut points = Vec::with_capacity(rays);
         let mut free = 0;
         for k in 0..rays {

@@ -8,6 +8,7 @@ pub use network::draw_network;
 use crate::analysis::Report;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::colors::colormaps::{ColorMap, ViridisRGB};
 use std::path::Path;
 
 /// A figure could not be drawn or saved.
@@ -35,21 +36,9 @@ fn series_colour(k: usize, n: usize) -> RGBColor {
     viridis(0.9 * t)
 }
 
-/// The viridis colour map at `t` ∈ [0, 1], interpolated between five of its stops.
+/// The viridis colour map at `t` ∈ [0, 1] (plotters' eight-stop table, linearly interpolated).
 fn viridis(t: f64) -> RGBColor {
-    const STOPS: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
-    let t = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
-    let k = (t.floor() as usize).min(STOPS.len() - 2);
-    let w = t - k as f64;
-    let mix = |a: f64, b: f64| (a + (b - a) * w).round() as u8;
-    let (a, b) = (STOPS[k], STOPS[k + 1]);
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+    ViridisRGB.get_color(t.clamp(0.0, 1.0) as f32)
 }
 
 /// `(min, max)` of the finite values, padded so that the range is never empty.

@@ -247,23 +247,45 @@ const SMOOTHING_PX: f64 = 1.5;
 /// The lighting gain's bounds: without them a disk can trade its light for extra fringes.
 pub const GAIN_RANGE: [f64; 2] = [0.7, 1.4];
 
-/// Levenberg–Marquardt from `start`, keeping every f_n ≥ 0 and the gain within [`GAIN_RANGE`]; the parameters and the sum of
-/// squared residuals.
+/// Iterations of [`minimise`] at most: a fit from a good start converges in 5–20.
+const LM_ITERATIONS: usize = 60;
+/// The damping λ of the first step: nearly Gauss–Newton, as the starts are near a minimum.
+const LM_LAMBDA_START: f64 = 1e-3;
+/// λ after an accepted step is divided by this (towards Gauss–Newton) …
+const LM_LAMBDA_DOWN: f64 = 3.0;
+/// … and after a rejected one multiplied by this (towards gradient descent); the asymmetry
+/// (Nielsen's) avoids oscillating between the two.
+const LM_LAMBDA_UP: f64 = 4.0;
+/// λ when the damped normal equations are not positive definite: a large jump.
+const LM_LAMBDA_SINGULAR: f64 = 10.0;
+/// λ never falls below this, …
+const LM_LAMBDA_MIN: f64 = 1e-9;
+/// … and the fit stops when it rises above this: no step lowers the cost.
+const LM_LAMBDA_MAX: f64 = 1e8;
+/// The fit stops when a step lowers the cost by less than this fraction: the noise floor.
+const LM_RELATIVE_GAIN: f64 = 1e-7;
+/// Floor of the diagonal JᵀJ entries the damping scales (a load no pixel sees still moves).
+const LM_DIAGONAL_FLOOR: f64 = 1e-12;
+
+/// Levenberg–Marquardt from `start`, keeping every f_n ≥ 0 and the gain within
+/// [`GAIN_RANGE`]: the parameters and the sum of squared residuals. Written here rather than
+/// taken from a crate because the bounds are enforced by projecting each step (the crates at
+/// hand, such as `levenberg-marquardt`, are unconstrained).
 fn minimise(model: &Model, start: Vec<f64>) -> (Vec<f64>, f64) {
     let mut p = start;
     let (mut r, mut j) = model.evaluate(&p);
     let mut cost = r.norm_squared();
-    let mut lambda = 1e-3;
-    for _ in 0..60 {
+    let mut lambda = LM_LAMBDA_START;
+    for _ in 0..LM_ITERATIONS {
         let jt = j.transpose();
         let jtj = &jt * &j;
         let g = &jt * &r;
         let mut a = jtj.clone();
         for k in 0..p.len() {
-            a[(k, k)] += lambda * jtj[(k, k)].max(1e-12);
+            a[(k, k)] += lambda * jtj[(k, k)].max(LM_DIAGONAL_FLOOR);
         }
         let Some(step) = a.cholesky().map(|c| c.solve(&(-&g))) else {
-            lambda *= 10.0;
+            lambda *= LM_LAMBDA_SINGULAR;
             continue;
         };
         let mut trial = p.clone();
@@ -279,18 +301,18 @@ fn minimise(model: &Model, start: Vec<f64>) -> (Vec<f64>, f64) {
         let (r_new, j_new) = model.evaluate(&trial);
         let cost_new = r_new.norm_squared();
         if cost_new < cost {
-            let gain = (cost - cost_new) / cost.max(1e-300);
+            let gain = (cost - cost_new) / cost.max(f64::MIN_POSITIVE);
             p = trial;
             r = r_new;
             j = j_new;
             cost = cost_new;
-            lambda = (lambda / 3.0).max(1e-9);
-            if gain < 1e-7 {
+            lambda = (lambda / LM_LAMBDA_DOWN).max(LM_LAMBDA_MIN);
+            if gain < LM_RELATIVE_GAIN {
                 break;
             }
         } else {
-            lambda *= 4.0;
-            if lambda > 1e8 {
+            lambda *= LM_LAMBDA_UP;
+            if lambda > LM_LAMBDA_MAX {
                 break;
             }
         }

@@ -20,13 +20,43 @@ use crate::pipeline::{self, analyse, Analysed, Settings};
 use crate::stress::calibration::{self, Calibration, DiskSample, MeasureSettings};
 use crate::stress::inversion::Optics;
 use crate::stress::StressSettings;
-use anyhow::Context;
 use photonet_sim::params::{NamedSystem, Params};
 use photonet_sim::protocol::{Observer, Run, SimError};
 use photonet_sim::render::camera::{self, Camera};
 use serde::Serialize;
 use std::collections::HashSet;
 use std::path::Path;
+
+/// Why a case could not be run.
+#[derive(Debug, thiserror::Error)]
+pub enum ValidationError {
+    /// The case's numbers are out of range.
+    #[error(transparent)]
+    Setting(#[from] photonet_sim::params::InvalidSetting),
+    /// The packing's simulation failed.
+    #[error(transparent)]
+    Simulation(#[from] SimError),
+    /// Detection found nothing.
+    #[error(transparent)]
+    Detection(#[from] crate::detect::DetectError),
+    /// A frame cannot be analysed.
+    #[error(transparent)]
+    Analysis(#[from] crate::analysis::AnalysisError),
+    /// A frame could not be written.
+    #[error(transparent)]
+    Frame(#[from] photonet_sim::frame::FrameError),
+    /// A picture could not be written.
+    #[error("{path}: cannot write: {message}")]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// The case gave nothing to measure.
+    #[error("{0}")]
+    Empty(&'static str),
+}
 
 /// One validation case.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -107,9 +137,10 @@ pub struct Metrics {
 
 /// The camera of the validation: the renderer's defaults (noise, 0.7 px blur, 15% lighting
 /// gradient, 8 bits) at the case's resolution and fringe value.
-pub fn camera(case: &Case, frame: &Frame) -> anyhow::Result<Camera> {
-    let fringe_value =
-        camera::one_fringe_value(frame).context("a packing without forces")? / case.fringes;
+pub fn camera(case: &Case, frame: &Frame) -> Result<Camera, ValidationError> {
+    let fringe_value = camera::one_fringe_value(frame)
+        .ok_or(ValidationError::Empty("a packing without forces"))?
+        / case.fringes;
     Ok(Camera {
         px_per_d: case.px_per_d,
         optics: Optics {
@@ -122,19 +153,19 @@ pub fn camera(case: &Case, frame: &Frame) -> anyhow::Result<Camera> {
 
 /// Checks a case's numbers before any work; returns the bytes it will need at most (its packing,
 /// two renderings and the pipeline's images, about three times one rendering).
-pub fn check_case(case: &Case) -> anyhow::Result<f64> {
+pub fn check_case(case: &Case) -> Result<f64, ValidationError> {
     let params = Params {
         size_ratio: case.size_ratio,
         vc: 1e-3,
         rho_end: case.rho,
         ..Params::named(NamedSystem::MonoFrictional, case.l)
     };
-    params.check().map_err(anyhow::Error::msg)?;
+    params.check()?;
     let cam = Camera {
         px_per_d: case.px_per_d,
         ..Camera::default()
     };
-    cam.check().map_err(anyhow::Error::msg)?;
+    cam.check()?;
     let side = case.l as f64;
     let domain = photonet_sim::frame::Domain {
         x0: 0.0,
@@ -159,7 +190,7 @@ impl Observer for Keep {
 pub const RHO: f64 = 0.86;
 
 /// A frictional packing compressed to `rho` at 40 v0 (the demo's speed).
-pub fn packing(size_ratio: f64, l: usize, rho: f64, seed: u64) -> anyhow::Result<Frame> {
+pub fn packing(size_ratio: f64, l: usize, rho: f64, seed: u64) -> Result<Frame, ValidationError> {
     let params = Params {
         size_ratio,
         vc: 1e-3,
@@ -168,7 +199,8 @@ pub fn packing(size_ratio: f64, l: usize, rho: f64, seed: u64) -> anyhow::Result
     };
     let mut keep = Keep(None);
     Run::new(params, &[rho], seed, 0)?.advance(&mut keep)?;
-    keep.0.context("the compression wrote no frame")
+    keep.0
+        .ok_or(ValidationError::Empty("the compression wrote no frame"))
 }
 
 /// The size classes of a case, ±10% around each true radius in pixels.
@@ -248,27 +280,33 @@ pub struct Trial {
 
 impl Trial {
     /// Writes bright.png, polar.png, overlay.png, truth/ and detected/ into `dir`.
-    pub fn write(&self, dir: &Path) -> anyhow::Result<()> {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    pub fn write(&self, dir: &Path) -> Result<(), ValidationError> {
+        let failed = |path: &Path, message: String| ValidationError::Write {
+            path: path.to_path_buf(),
+            message,
+        };
+        std::fs::create_dir_all(dir).map_err(|e| failed(dir, e.to_string()))?;
         for (name, image) in [("bright.png", &self.bright), ("polar.png", &self.polar)] {
             let bytes = image
                 .data
                 .iter()
                 .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
                 .collect();
+            let path = dir.join(name);
             image::GrayImage::from_raw(image.width as u32, image.height as u32, bytes)
-                .context("image size")?
-                .save(dir.join(name))
-                .with_context(|| format!("cannot write {name} in {}", dir.display()))?;
+                .ok_or_else(|| failed(&path, "the image's size".to_string()))?
+                .save(&path)
+                .map_err(|e| failed(&path, e.to_string()))?;
         }
+        let path = dir.join("overlay.png");
         crate::detect::overlay::draw(
             &self.bright,
             &self.analysed.found.detection,
             &self.analysed.found.contacts,
             &self.analysed.frame.meta.domain,
         )
-        .save(dir.join("overlay.png"))
-        .with_context(|| format!("cannot write overlay.png in {}", dir.display()))?;
+        .save(&path)
+        .map_err(|e| failed(&path, e.to_string()))?;
         self.truth.write(&dir.join("truth"))?;
         self.analysed.frame.write(&dir.join("detected"))?;
         Ok(())
@@ -281,7 +319,7 @@ pub fn render_and_analyse(
     case: &Case,
     seed: u64,
     calibration: Option<Calibration>,
-) -> anyhow::Result<Trial> {
+) -> Result<Trial, ValidationError> {
     let cam = camera(case, frame)?;
     let r = camera::render(frame, &cam, seed);
     let bright = quantize(r.bright, r.width, r.height, cam.bits);
@@ -328,7 +366,7 @@ pub fn match_disks(truth: &Frame, analysed: &Analysed) -> Vec<Option<usize>> {
 
 /// (the largest F̄ with a spanning cluster, S_max, F̄ at S_max) of one frame over the default
 /// levels.
-fn percolation_summary(frame: &Frame) -> anyhow::Result<[f64; 3]> {
+fn percolation_summary(frame: &Frame) -> Result<[f64; 3], ValidationError> {
     let net = Network::from_frame(frame, DEFAULT_SIDE_TOL)?;
     let levels = Levels::default();
     let stats = sweep::sweep(&net, &levels, SpanRule::Any);
@@ -356,7 +394,7 @@ pub fn normal_forces(frame: &Frame) -> std::collections::HashMap<(usize, usize),
 }
 
 /// Runs one case; with `keep`, the measured packing's images and frames are written there.
-pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
+pub fn run_case(case: &Case, keep: Option<&Path>) -> Result<Metrics, ValidationError> {
     // Calibration on a first packing, with the true positions' matches.
     let train = packing(case.size_ratio, case.l, case.rho, case.seed.wrapping_mul(2))?;
     let Trial {
@@ -377,7 +415,9 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> anyhow::Result<Metrics> {
         .collect();
     let margin_px = settings(case, None, None).stress.margin_px;
     let cal = calibration::calibrate(&samples, MeasureSettings::new(margin_px, Channel::Gray))
-        .context("too few matched disks to calibrate G² on the first packing")?;
+        .ok_or(ValidationError::Empty(
+            "too few matched disks to calibrate G² on the first packing",
+        ))?;
 
     let test = packing(
         case.size_ratio,

@@ -3,6 +3,7 @@
 use super::optics::{gaussian_weights, Optics, Polariscope};
 use super::stress::{principal_difference, DiskLoads, Load};
 use crate::frame::{Domain, Frame, Units, Wall};
+use crate::params::InvalidSetting;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Poisson, StandardNormal};
@@ -78,8 +79,12 @@ impl Camera {
     }
 
     /// Checks every setting; the message names it.
-    pub fn check(&self) -> Result<(), String> {
-        self.optics.check()?;
+    pub fn check(&self) -> Result<(), InvalidSetting> {
+        self.check_ranges().map_err(InvalidSetting)
+    }
+
+    fn check_ranges(&self) -> Result<(), String> {
+        self.optics.check().map_err(|e| e.0)?;
         for (name, v) in [
             ("disk-level", self.disk_level),
             ("gap-level", self.gap_level),

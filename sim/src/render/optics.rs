@@ -7,6 +7,7 @@
 //! parallel ones (bright field), and I_bg between disks. The camera's point-spread function is a
 //! Gaussian ([`gaussian_weights`]) and each pixel averages supersample² sample points.
 
+use crate::params::InvalidSetting;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -66,7 +67,7 @@ impl Optics {
             std::fs::read_to_string(path).map_err(|e| invalid(format!("cannot read: {e}")))?;
         let optics: Optics =
             serde_json::from_str(&text).map_err(|e| invalid(format!("not an optics file: {e}")))?;
-        optics.check().map_err(invalid)?;
+        optics.check().map_err(|e| invalid(e.0))?;
         Ok(optics)
     }
 
@@ -99,7 +100,11 @@ impl Optics {
     }
 
     /// Checks every field; the message names it.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), InvalidSetting> {
+        self.check_ranges().map_err(InvalidSetting)
+    }
+
+    fn check_ranges(&self) -> Result<(), String> {
         if !(self.fringe_value > 0.0 && self.fringe_value.is_finite()) {
             return Err(format!("fringe_value = {}: must be > 0", self.fringe_value));
         }
