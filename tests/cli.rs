@@ -141,27 +141,6 @@ fn subdomains_make_one_size_per_cut_plus_the_whole() {
     assert!(summary["phi"].is_null(), "one size has no φ");
 }
 
-/// Every file under `root`, with its bytes, sorted by path.
-fn tree(root: &std::path::Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                out.push((
-                    path.strip_prefix(root).unwrap().to_path_buf(),
-                    std::fs::read(&path).unwrap(),
-                ));
-            }
-        }
-    }
-    out.sort();
-    out
-}
-
 fn simulate(out: &std::path::Path, extra: &[&str]) -> std::process::Output {
     let mut args = vec![
         "simulate",
@@ -187,7 +166,7 @@ fn simulate_gives_the_same_frames_whatever_the_thread_count_and_skips_finished_w
     let out = simulate(&one, &["--threads", "1"]);
     assert!(out.status.success(), "{}", util::text(&out).1);
     assert!(simulate(&two, &["--threads", "2"]).status.success());
-    let (a, b) = (tree(&one), tree(&two));
+    let (a, b) = (util::tree(&one), util::tree(&two));
     assert_eq!(
         a.len(),
         2 * 2 * 2 * 4,
@@ -295,7 +274,7 @@ fn render_writes_images_truth_and_settings_reproducibly() {
     ] {
         assert!(frame.join(file).is_file(), "{file}");
     }
-    let (ta, tb) = (tree(&a), tree(&b));
+    let (ta, tb) = (util::tree(&a), util::tree(&b));
     let differing: Vec<_> = ta
         .iter()
         .zip(&tb)

@@ -1,7 +1,7 @@
 //! No path, link or number destroys data, hangs or panics; two inputs never share an output.
 
 use crate::util;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
@@ -40,27 +40,6 @@ fn assert_error(out: &Output, message: &str) {
     assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
 }
 
-/// Every file below `root` with its bytes.
-fn snapshot(root: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_symlink() {
-                continue;
-            }
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                out.push((path.clone(), std::fs::read(&path).unwrap()));
-            }
-        }
-    }
-    out.sort();
-    out
-}
-
 /// A frame folder at `dir` (the accepted CRLF case of testdata/good).
 fn frame_at(dir: &Path) {
     std::fs::create_dir_all(dir).unwrap();
@@ -76,7 +55,7 @@ fn analyze_never_replaces_its_input_the_working_directory_or_a_folder_of_someone
     let root = tmp.path();
     frame_at(&root.join("data/f1"));
     std::fs::write(root.join("data/notes.txt"), "keep me").unwrap();
-    let before = snapshot(root);
+    let before = util::tree(root);
     for (out, relation) in [
         ("data", "holds the input"),
         ("data/f1", "is the input"),
@@ -86,7 +65,7 @@ fn analyze_never_replaces_its_input_the_working_directory_or_a_folder_of_someone
     ] {
         let output = run_in(root, &["analyze", "data/f1", "--out", out, "--no-plots"]);
         assert_error(&output, relation);
-        assert_eq!(snapshot(root), before, "--out {out}: the files survive");
+        assert_eq!(util::tree(root), before, "--out {out}: the files survive");
     }
     // A folder photonet did not write is not replaced, even when it is not an input.
     std::fs::create_dir(root.join("thesis")).unwrap();
@@ -123,7 +102,7 @@ fn render_and_detect_refuse_outputs_over_their_inputs() {
     image::GrayImage::from_pixel(64, 64, image::Luma([40]))
         .save(root.join("pics/a.png"))
         .unwrap();
-    let before = snapshot(root);
+    let before = util::tree(root);
     let output = run_in(root, &["render", "runs", "--out", "runs"]);
     assert_error(&output, "output runs is the input runs");
     let output = run_in(root, &["render", "runs", "--out", "runs/rendered"]);
@@ -140,7 +119,7 @@ fn render_and_detect_refuse_outputs_over_their_inputs() {
         ],
     );
     assert_error(&output, "output pics holds the input pics/a.png");
-    assert_eq!(snapshot(root), before);
+    assert_eq!(util::tree(root), before);
 }
 
 #[test]
@@ -258,7 +237,7 @@ fn simulate_refuses_to_mix_systems_in_one_output() {
     ];
     let output = run_in(root, &args);
     assert!(output.status.success(), "{}", util::text(&output).1);
-    let before = snapshot(&root.join("runs"));
+    let before = util::tree(&root.join("runs"));
     let mut other = args.to_vec();
     other.extend(["--mu", "0.1"]);
     let output = run_in(root, &other);
@@ -269,7 +248,7 @@ fn simulate_refuses_to_mix_systems_in_one_output() {
     other.extend(["--seed", "9"]);
     let output = run_in(root, &other);
     assert_error(&output, "now, seed ");
-    assert_eq!(snapshot(&root.join("runs")), before);
+    assert_eq!(util::tree(&root.join("runs")), before);
     let output = run_in(root, &args);
     assert!(util::text(&output).0.contains("1 already finished"));
 }
