@@ -284,6 +284,18 @@ fn numbers_out_of_range_are_errors_not_panics() {
         (vec!["simulate", "--L", "100000"], "needs about"),
         (vec!["simulate", "--L", "0"], "L = 0: must be at least 4"),
         (
+            vec!["simulate", "--vc", "1e-300"],
+            "vc = 1e-300: the compression would take",
+        ),
+        (
+            vec!["bench", "render", "--px-per-d", "0"],
+            "px-per-d = 0: must lie in",
+        ),
+        (
+            vec!["bench", "detect", "--mpx", "0"],
+            "--mpx 0: picture sizes must lie in",
+        ),
+        (
             vec!["validate", "--px-per-d", "0"],
             "px-per-d = 0: must lie in",
         ),
@@ -313,4 +325,16 @@ fn numbers_out_of_range_are_errors_not_panics() {
         );
     }
     assert!(!root.join("runs").exists() && !root.join("r").exists());
+    // A disk size that cannot fit in the picture.
+    image::GrayImage::from_pixel(64, 64, image::Luma([40]))
+        .save(root.join("a.png"))
+        .unwrap();
+    let output = run_in(
+        root,
+        &["detect", "a.png", "--diameter-px", "1e9", "--out", "o"],
+    );
+    assert_eq!(output.status.code(), Some(1));
+    assert!(util::text(&output)
+        .1
+        .contains("cannot be found in a 64 × 64 picture"));
 }

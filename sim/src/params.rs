@@ -81,6 +81,10 @@ pub struct Params {
     pub skin: f64,
 }
 
+/// The longest compression accepted, in time steps: 6·10⁴ times the paper's protocol at L = 100
+/// (1.6·10⁷ steps), days of computing at any size.
+const MAX_STEPS: f64 = 1e12;
+
 fn monodisperse_ratio() -> f64 {
     1.0
 }
@@ -181,6 +185,17 @@ impl Params {
         }
         if self.v_init < 0.0 {
             return bad("v_init", self.v_init, "≥ 0");
+        }
+        if self.vc > 0.0 {
+            // Each wall travels (L − L √(ρ_start/ρ_end))/2 at v_c.
+            let travel = 0.5 * self.l as f64 * (1.0 - (self.rho_start / self.rho_end).sqrt());
+            let steps = travel / self.vc / self.dt;
+            if steps > MAX_STEPS {
+                return Err(format!(
+                    "vc = {:e}: the compression would take {steps:.1e} steps of dt, more than {MAX_STEPS:.0e}",
+                    self.vc
+                ));
+            }
         }
         Ok(())
     }

@@ -359,14 +359,6 @@ fn render(args: &RenderBench) -> anyhow::Result<()> {
     use photonet_sim::params::{NamedSystem, Params};
     use photonet_sim::render::camera::{self, Camera};
     use photonet_sim::system::{Scratch, System};
-    let params = Params::named(NamedSystem::Reference, 50);
-    let mut system = System::new(params, 7);
-    let mut scratch = Scratch::default();
-    system.wall_speed = 0.02 / params.tau_c();
-    while system.rho() < 0.9 {
-        system.step(&mut scratch);
-    }
-    let frame = system.to_frame(7, 0);
     let cam = Camera {
         px_per_d: args.px_per_d,
         optics: Optics {
@@ -375,6 +367,19 @@ fn render(args: &RenderBench) -> anyhow::Result<()> {
         },
         ..Camera::DEFAULT
     };
+    cam.check()?;
+    let params = Params::named(NamedSystem::Reference, 50);
+    let mut system = System::new(params, 7);
+    let mut scratch = Scratch::default();
+    system.wall_speed = 0.02 / params.tau_c();
+    while system.rho() < 0.9 {
+        system.step(&mut scratch);
+    }
+    let frame = system.to_frame(7, 0);
+    photonet_sim::memory::check(
+        || format!("rendering at {} px per diameter", cam.px_per_d),
+        camera::memory_bytes(&frame.meta.domain, &cam),
+    )?;
     let (seconds, image) = time_min(args.repeat, || camera::render(&frame, &cam, 1));
     println!(
         "render: {} disks, {} x {} px ({:.1} Mpx), supersampling {}, on {} threads: {seconds:.3} s per frame",

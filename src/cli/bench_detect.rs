@@ -37,6 +37,9 @@ const L: usize = 36;
 
 /// Runs the benchmark.
 pub fn run(args: &DetectBench) -> anyhow::Result<()> {
+    if let Some(bad) = args.mpx.iter().find(|m| !(**m >= 0.01 && **m <= 100.0)) {
+        anyhow::bail!("--mpx {bad}: picture sizes must lie in [0.01, 100] megapixels");
+    }
     let frame = validate::packing(1.0, L, validate::RHO, 11)?;
     let disks = frame.particles.len();
     let side = frame.meta.domain.width().max(frame.meta.domain.height());

@@ -86,6 +86,16 @@ pub enum DetectError {
         /// Candidates left out.
         rejected: usize,
     },
+    /// The size classes do not fit in the picture.
+    #[error("disks of radius {r_min} px or more cannot be found in a {width} × {height} picture")]
+    TooLarge {
+        /// The smallest radius asked for, pixels.
+        r_min: f64,
+        /// Width, pixels.
+        width: usize,
+        /// Height, pixels.
+        height: usize,
+    },
     /// OpenCV failed.
     #[error("OpenCV HoughCircles failed: {0}")]
     OpenCv(#[from] opencv::Error),
@@ -145,6 +155,18 @@ pub fn find(
             stress.width,
             stress.height,
         ));
+    }
+    let r_min = settings
+        .classes
+        .iter()
+        .map(|c| c.min)
+        .fold(f64::INFINITY, f64::min);
+    if 2.0 * r_min > detect_on.width.min(detect_on.height) as f64 {
+        return Err(DetectError::TooLarge {
+            r_min,
+            width: detect_on.width,
+            height: detect_on.height,
+        });
     }
     let foreground = settings.picture.foreground(detect_on, partner);
     let mut rule = settings.contacts;
