@@ -11,9 +11,12 @@
 //!
 //! `domain` is the box whose opposite sides a percolating cluster must connect. Lengths are in
 //! mean particle diameters (`units = "d"`) or pixels (`units = "px"`). Every reader checks the
-//! header, the types, finiteness and the ids, and names the file, line and column of the first
-//! problem ([`FrameError`]). Writers write a whole frame or nothing: files go to a temporary
-//! directory beside the target, which is renamed into place at the end.
+//! header, the types, finiteness, the ids and the geometry (each disk centre inside the domain,
+//! each radius at most half the domain's shorter side, ρ in (0, 1], `system.L` a positive
+//! number), and names the file, line and column of the first problem ([`FrameError`]); CRLF
+//! line ends and a UTF-8 byte-order mark are accepted. Writers write a whole frame or nothing:
+//! files go to a temporary directory beside the target, which is swapped into place at the end
+//! ([`crate::output`]).
 
 mod read;
 mod table;
