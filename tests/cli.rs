@@ -397,3 +397,68 @@ fn calibrate_fits_g2_against_the_rendered_forces() {
         "frames are not rendered images"
     );
 }
+
+#[test]
+fn the_mission_demo_reads_its_own_pictures_back_and_reports_both_routes() {
+    let tmp = util::tempdir();
+    let report = tmp.path().join("report");
+    let out = util::run(&[
+        "demo",
+        "--mission",
+        "--sizes",
+        "6,8",
+        "--realizations",
+        "2",
+        "--out",
+        report.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = util::text(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stdout
+            .trim_end()
+            .ends_with(&format!("{}", report.join("index.html").display())),
+        "the last line says where the report is: {stdout}"
+    );
+    let html = std::fs::read_to_string(report.join("index.html")).unwrap();
+    for needle in [
+        "truth/s_curves.png",
+        "images/s_curves.png",
+        "<table>",
+        "photonet simulate",
+    ] {
+        assert!(html.contains(needle), "index.html lacks {needle}");
+    }
+    let summary = |route: &str| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(report.join(route).join("summary.json")).unwrap(),
+        )
+        .unwrap()
+    };
+    let labels = |v: &serde_json::Value| -> Vec<String> {
+        v["sizes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s["label"].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(labels(&summary("truth")), ["L6", "L8"]);
+    assert_eq!(
+        labels(&summary("images")),
+        ["L6", "L8"],
+        "image frames keep their sizes"
+    );
+    assert_eq!(
+        labels(&summary("images-subdomains")).len(),
+        4,
+        "1/16, 1/8, 1/4 and full"
+    );
+    // The pictures were read back: every true disk found, in frames of their own.
+    let truth = photonet::frame::Frame::read(&report.join("runs/L8/r000/rho0.860")).unwrap();
+    let image =
+        photonet::frame::Frame::read(&report.join("image-frames/L8/r000/rho0.860")).unwrap();
+    assert_eq!(image.meta.source, photonet::frame::Source::Image);
+    assert_eq!(image.particles.len(), truth.particles.len());
+    assert!(report.join("pictures/L8/overlay.png").is_file());
+}

@@ -1,13 +1,13 @@
-//! `photonet demo`: the built-in default run.
+//! `photonet demo`: the built-in default runs.
 //!
-//! Generates ensembles of triangular-lattice packings of several sizes ([`crate::synthetic`]),
-//! writes them as frames and runs the whole analysis on them. With the default site forces the
-//! network is random site percolation, whose exact exponents are printed beside the measured ones.
+//! By default, ensembles of triangular-lattice packings of several sizes ([`crate::synthetic`]),
+//! written as frames and analysed; with the default site forces the network is random site
+//! percolation, whose exact exponents are printed beside the measured ones. With `--mission`,
+//! the mission end to end ([`super::mission`]).
 
 use super::analyze::{self, AnalyzeArgs};
 use super::output::OutputDir;
 use super::progress;
-use super::simulate::{self, SimulateArgs, SystemName};
 use crate::synthetic::{self, ForceModel, Triangular};
 use anyhow::{bail, Context};
 use clap::Args;
@@ -18,22 +18,24 @@ use std::path::PathBuf;
 /// Arguments of `photonet demo`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Report directory: frames/ (the generated packings) and analysis/ (the report and figures).
+    /// Report directory: frames/ (the generated packings) and analysis/ (the report and
+    /// figures); with --mission index.html and the truth/, images/ and subdomain analyses.
     #[arg(long, default_value = "report")]
     pub out: PathBuf,
-    /// Simulate the reference system (small boxes, 40× faster compression than the paper's v0)
-    /// and analyse its frames at ρ = 0.86, instead of generating lattice packings.
+    /// Run the mission instead: simulate the reference system, photograph each packing, read
+    /// the pictures back with the fitted contact forces and analyse both routes (about 17 min on
+    /// two cores at the default sizes).
     #[arg(long)]
-    pub simulated: bool,
-    /// Lattice sides in particles (default 24,48,96,192), or with --simulated wall lengths L
+    pub mission: bool,
+    /// Lattice sides in particles (default 24,48,96,192), or with --mission wall lengths L
     /// (default 12,16,24,32); one system size each.
     #[arg(long, value_delimiter = ',')]
     pub sizes: Option<Vec<usize>>,
-    /// Realizations per size (default 40, or 16 with --simulated).
+    /// Realizations per size (default 40, or 8 with --mission).
     #[arg(long)]
     pub realizations: Option<usize>,
-    /// How particle forces are drawn: site (independent, a known percolation answer) or contact
-    /// (sums of independent contact forces, spatially correlated).
+    /// Without --mission: how particle forces are drawn: site (independent, a known percolation
+    /// answer) or contact (sums of independent contact forces, spatially correlated).
     #[arg(long, value_enum, default_value_t = ForceModel::Site)]
     pub forces: ForceModel,
     /// Seed of the whole ensemble.
@@ -49,50 +51,9 @@ fn analyze_args(frames: PathBuf, out: PathBuf, rho: Option<f64>) -> AnalyzeArgs 
     }
 }
 
-/// Simulates a small reference ensemble and analyses it at ρ = 0.86.
-fn simulated(args: &DemoArgs, sizes: Vec<usize>, realizations: usize) -> anyhow::Result<()> {
-    let out = OutputDir::new(&args.out, &[], "demo")?;
-    let frames_dir = out.path().join("frames");
-    let rho = 0.86;
-    simulate::run(&SimulateArgs {
-        system: SystemName::Reference,
-        sizes,
-        realizations,
-        out: frames_dir.clone(),
-        rho: vec![rho],
-        seed: args.seed,
-        rp: None,
-        size_ratio: None,
-        mu: None,
-        kn: None,
-        en: None,
-        kt_ratio: None,
-        vc: Some(1e-3),
-        dt: None,
-        relax: false,
-        relax_ke: 1e-8,
-        shard: None,
-        threads: None,
-        checkpoint_minutes: 5.0,
-    })?;
-    let (report, _, figures) = analyze::run_quiet(&analyze_args(
-        frames_dir,
-        out.path().join("analysis"),
-        Some(rho),
-    ))?;
-    let dir = out.commit()?;
-    analyze::print_summary(&report, &dir.join("analysis"), &figures);
-    println!(
-        "report in {}/analysis, frames in {}/frames",
-        dir.display(),
-        dir.display()
-    );
-    Ok(())
-}
-
 /// Generates the ensemble and analyses it.
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
-    let default_sizes = if args.simulated {
+    let default_sizes = if args.mission {
         vec![12, 16, 24, 32]
     } else {
         vec![24, 48, 96, 192]
@@ -100,25 +61,22 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let sizes = args.sizes.clone().unwrap_or(default_sizes);
     let realizations = args
         .realizations
-        .unwrap_or(if args.simulated { 16 } else { 40 });
+        .unwrap_or(if args.mission { 8 } else { 40 });
     if sizes.iter().any(|&n| n < 4) || sizes.is_empty() {
         bail!("--sizes takes sides of at least 4, got {sizes:?}");
     }
     if realizations == 0 {
         bail!("--realizations must be at least 1");
     }
-    if !args.simulated {
-        // Every frame is read back at once by the analysis: about 512 bytes per disk.
-        let disks: f64 =
-            sizes.iter().map(|&n| (n as f64).powi(2)).sum::<f64>() * realizations as f64;
-        photonet_sim::memory::check(
-            || format!("{realizations} lattices of sides {sizes:?} ({disks:.3e} disks)"),
-            512.0 * disks,
-        )?;
+    if args.mission {
+        return super::mission::run(&args.out, &sizes, realizations, args.seed);
     }
-    if args.simulated {
-        return simulated(args, sizes, realizations);
-    }
+    // Every frame is read back at once by the analysis: about 512 bytes per disk.
+    let disks: f64 = sizes.iter().map(|&n| (n as f64).powi(2)).sum::<f64>() * realizations as f64;
+    photonet_sim::memory::check(
+        || format!("{realizations} lattices of sides {sizes:?} ({disks:.3e} disks)"),
+        512.0 * disks,
+    )?;
     let out = OutputDir::new(&args.out, &[], "demo")?;
     let frames_dir = out.path().join("frames");
     let jobs: Vec<(usize, usize)> = sizes

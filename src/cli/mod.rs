@@ -8,6 +8,7 @@ mod calibrate;
 mod demo;
 mod detect;
 mod discover;
+mod mission;
 mod output;
 mod progress;
 mod render;
@@ -42,7 +43,8 @@ pub enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// The image pipeline against rendered packings with known truth: detection, G², contacts.
     Validate(validate::ValidateArgs),
-    /// Built-in default run: generate lattice packings with a known answer and analyse them.
+    /// Built-in default run: generated packings with a known answer, analysed (or --mission:
+    /// simulate, photograph, read the pictures back and analyse both).
     Demo(demo::DemoArgs),
     /// Benchmarks that print figures, against the peers in shared/bench.
     Bench(bench::BenchArgs),

@@ -94,9 +94,13 @@ pub struct SimulateArgs {
     /// Time step, in τ_c.
     #[arg(long)]
     pub dt: Option<f64>,
-    /// Stop every Δρ = 0.02 (and at each frame) until the kinetic energy per disk is below --relax-ke.
+    /// Stop every Δρ = --relax-every (and at each frame) until the kinetic energy per disk is
+    /// below --relax-ke.
     #[arg(long)]
     pub relax: bool,
+    /// With --relax: the packing-fraction interval between stops (1 or more: at the frames only).
+    #[arg(long, default_value_t = 0.02, value_name = "DRHO")]
+    pub relax_every: f64,
     /// Relaxation ends below this kinetic energy per disk, in m d_ave² / τ_c².
     #[arg(long, default_value_t = 1e-8)]
     pub relax_ke: f64,
@@ -112,6 +116,17 @@ pub struct SimulateArgs {
 }
 
 impl SimulateArgs {
+    /// The arguments of `photonet simulate --system <system>` with every other flag at its
+    /// default (the flags' own defaults, parsed).
+    pub fn with_defaults(system: SystemName) -> anyhow::Result<SimulateArgs> {
+        use clap::{Args as _, FromArgMatches as _};
+        let command = SimulateArgs::augment_args(clap::Command::new("simulate"));
+        let matches = command.try_get_matches_from(["simulate"])?;
+        let mut args = SimulateArgs::from_arg_matches(&matches)?;
+        args.system = system;
+        Ok(args)
+    }
+
     /// The checked parameters for wall length `l`.
     fn params(&self, l: usize) -> anyhow::Result<Params> {
         let mut p = Params::named(self.system.named(), l);
@@ -130,7 +145,10 @@ impl SimulateArgs {
         set(&mut p.dt, self.dt);
         p.rho_end = self.rho.iter().copied().fold(f64::MIN, f64::max);
         if self.relax {
-            p.relax_every = 0.02;
+            if !(self.relax_every > 0.0 && self.relax_every.is_finite()) {
+                bail!("--relax-every {}: must be a number > 0", self.relax_every);
+            }
+            p.relax_every = self.relax_every;
         }
         p.relax_ke = self.relax_ke;
         if !(self.relax_ke > 0.0 && self.relax_ke.is_finite()) {

@@ -254,7 +254,7 @@ pub fn settings(case: &Case, calibration: Option<Calibration>, optics: Option<Op
 }
 
 /// `values` quantized to `bits` as the camera writes them.
-fn quantize(values: Vec<f32>, width: usize, height: usize, bits: u8) -> GreyImage {
+pub fn quantize(values: Vec<f32>, width: usize, height: usize, bits: u8) -> GreyImage {
     let full = ((1u32 << bits) - 1) as f32;
     GreyImage {
         width,
