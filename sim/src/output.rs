@@ -248,11 +248,6 @@ impl StagedDir {
         self.tmp.path()
     }
 
-    /// The final place.
-    pub fn target(&self) -> &Path {
-        &self.target
-    }
-
     /// Replaces `target` with what was written ([`replace_dir`]), checking again that what is
     /// there now may be replaced.
     pub fn commit(self) -> Result<PathBuf, OutputError> {

@@ -334,7 +334,8 @@ pub fn run_quiet(args: &AnalyzeArgs) -> anyhow::Result<(Report, PathBuf, Vec<Str
     Ok((report, dir, figures))
 }
 
-fn fmt(v: Option<f64>, digits: usize) -> String {
+/// `v` with `digits` decimals, or a dash when it is missing or not finite.
+pub(super) fn fmt(v: Option<f64>, digits: usize) -> String {
     v.filter(|x| x.is_finite())
         .map_or_else(|| "—".to_string(), |x| format!("{x:.digits$}"))
 }

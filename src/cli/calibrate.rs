@@ -29,13 +29,12 @@ pub struct CalibrateArgs {
     pub margin_px: Option<f64>,
 }
 
-/// True force, G² shares (at the true contacts) and radius of every disk of one rendered folder
-/// that lies wholly inside the image.
-pub fn samples(dir: &Path, margin_px: f64) -> anyhow::Result<Vec<DiskSample>> {
+/// True force, G² shares (at the true contacts) and radius of every disk of one rendered folder,
+/// whose truth frame is `truth`, that lies wholly inside the image.
+pub fn samples(dir: &Path, truth: &Frame, margin_px: f64) -> anyhow::Result<Vec<DiskSample>> {
     let image = GreyImage::read(&dir.join("polar.png"))?;
-    let truth = Frame::read(&dir.join("truth"))?;
     let p = &truth.particles;
-    let points = ContactLayout::of_frame(&truth).points();
+    let points = ContactLayout::of_frame(truth).points();
     Ok((0..p.len())
         .filter(|&k| image.holds_disk(p.x[k], p.y[k], p.r[k]))
         .map(|k| DiskSample {
@@ -63,19 +62,21 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
         bail!("--margin-px must be a number ≥ 0, got {m}");
     }
     let dirs = super::discover::find_marked(&args.rendered, "render.json", "rendered images")?;
+    let truths: Vec<Frame> = dirs
+        .par_iter()
+        .map(|d| Frame::read(&d.join("truth")).with_context(|| d.display().to_string()))
+        .collect::<anyhow::Result<_>>()?;
     // One margin for every folder: the one given, or the default of the smallest disk of all.
-    let margin_px = match args.margin_px {
-        Some(m) => m,
-        None => dirs
+    let margin_px = args.margin_px.unwrap_or_else(|| {
+        truths
             .iter()
-            .map(|d| Frame::read(&d.join("truth")).map(|t| default_margin(&t)))
-            .collect::<Result<Vec<f64>, _>>()?
-            .into_iter()
-            .fold(f64::INFINITY, f64::min),
-    };
+            .map(default_margin)
+            .fold(f64::INFINITY, f64::min)
+    });
     let per_dir: Vec<Vec<DiskSample>> = dirs
         .par_iter()
-        .map(|d| samples(d, margin_px).with_context(|| d.display().to_string()))
+        .zip(&truths)
+        .map(|(d, truth)| samples(d, truth, margin_px).with_context(|| d.display().to_string()))
         .collect::<anyhow::Result<_>>()?;
     let all: Vec<DiskSample> = per_dir.into_iter().flatten().collect();
     let Some(c) = calibration::calibrate(&all, MeasureSettings::new(margin_px, Channel::Gray))

@@ -321,11 +321,6 @@ fn output_names(pictures: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
     Ok(names)
 }
 
-/// Whether two paths name one file.
-fn same_file(a: &Path, b: &Path) -> bool {
-    a == b || matches!((output::resolve(a), output::resolve(b)), (Ok(x), Ok(y)) if x == y)
-}
-
 /// Analyses one picture and writes its frame folder.
 fn process(
     polar: &Path,
@@ -417,15 +412,16 @@ fn write_rejected(detection: &crate::detect::disks::Detection, path: &Path) -> a
 pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
     let settings = args.settings()?;
     let mut failures: Vec<String> = Vec::new();
-    let mut pictures: Vec<PathBuf> = Vec::new();
-    // The same file named twice (`a.png ./a.png`) is one picture.
+    // Each picture with its real path: the same file named twice (`a.png ./a.png`) is one.
+    let mut pictures: Vec<(PathBuf, PathBuf)> = Vec::new();
     let mut seen = std::collections::HashSet::new();
     for arg in &args.images {
         match expand(arg) {
             Ok(found) => {
                 for p in found {
-                    if seen.insert(output::resolve(&p)?) {
-                        pictures.push(p);
+                    let real = output::resolve(&p)?;
+                    if seen.insert(real.clone()) {
+                        pictures.push((p, real));
                     }
                 }
             }
@@ -434,20 +430,27 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
     }
     pictures.sort();
     // A picture that is another's bright-field partner is not a polarized picture of its own.
-    let partners: Vec<Option<PathBuf>> = pictures
+    let partners: Vec<Option<(PathBuf, PathBuf)>> = pictures
         .iter()
-        .map(|p| args.bright.as_ref().map(|pat| bright_path(p, pat)))
+        .map(|(p, _)| {
+            let b = bright_path(p, args.bright.as_ref()?);
+            let real = output::resolve(&b).ok()?;
+            Some((b, real))
+        })
         .collect();
+    let partner_reals: std::collections::HashSet<&PathBuf> =
+        partners.iter().flatten().map(|(_, real)| real).collect();
     let mut polar: Vec<(PathBuf, Option<PathBuf>)> = Vec::new();
-    for (p, b) in pictures.iter().zip(&partners) {
-        if b.as_ref().is_some_and(|b| same_file(b, p)) {
+    for ((p, real), b) in pictures.iter().zip(&partners) {
+        if b.as_ref().is_some_and(|(_, b)| b == real) {
             failures.push(format!(
                 "{}: --bright {} names the picture itself",
                 p.display(),
                 args.bright.as_deref().unwrap_or_default()
             ));
-        } else if !partners.iter().flatten().any(|b| same_file(b, p)) {
-            polar.push((p.clone(), b.clone().filter(|b| b.is_file())));
+        } else if !partner_reals.contains(real) {
+            let partner = b.as_ref().map(|(b, _)| b.clone()).filter(|b| b.is_file());
+            polar.push((p.clone(), partner));
         }
     }
     if polar.is_empty() {

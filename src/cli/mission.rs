@@ -5,7 +5,7 @@
 //! on the image frames alike — by size, and cut into 4, 8 and 16 parts on the largest size.
 //! One report, `index.html`, sets the two routes side by side.
 
-use super::analyze::{self, AnalyzeArgs};
+use super::analyze::{self, fmt, AnalyzeArgs};
 use super::output::OutputDir;
 use super::progress;
 use super::simulate::{self, SimulateArgs, SystemName};
@@ -127,10 +127,10 @@ pub fn run(out: &Path, sizes: &[usize], realizations: usize, seed: u64) -> anyho
         println!(
             "{:>18}: phi = {}, f_c = {}, nu = {}, D_f = {}",
             r.name,
-            fmt(r.report.phi.map(|p| p.phi)),
-            fmt(r.report.collapse.as_ref().map(|c| c.f_c)),
-            fmt(r.report.collapse.as_ref().map(|c| c.nu)),
-            fmt(r.report.fractal.as_ref().map(|f| f.summary.mean)),
+            fmt(r.report.phi.map(|p| p.phi), 3),
+            fmt(r.report.collapse.as_ref().map(|c| c.f_c), 3),
+            fmt(r.report.collapse.as_ref().map(|c| c.nu), 3),
+            fmt(r.report.fractal.as_ref().map(|f| f.summary.mean), 3),
         );
     }
     println!(
@@ -139,11 +139,6 @@ pub fn run(out: &Path, sizes: &[usize], realizations: usize, seed: u64) -> anyho
         dir.join("index.html").display()
     );
     Ok(())
-}
-
-fn fmt(v: Option<f64>) -> String {
-    v.filter(|x| x.is_finite())
-        .map_or_else(|| "—".to_string(), |x| format!("{x:.3}"))
 }
 
 /// Renders the true frame in `truth_dir`, runs the pipeline on the pictures with the camera's
@@ -214,14 +209,7 @@ fn photograph(
         let dir = pictures.join(format!("L{l}"));
         std::fs::create_dir_all(&dir)?;
         for (name, image) in [("bright.png", &bright), ("polar.png", &polar)] {
-            let bytes = image
-                .data
-                .iter()
-                .map(|v| (v * 255.0).round() as u8)
-                .collect();
-            image::GrayImage::from_raw(image.width as u32, image.height as u32, bytes)
-                .context("the picture's size")?
-                .save(dir.join(name))?;
+            image.to_luma8().save(dir.join(name))?;
         }
         crate::detect::overlay::draw(
             &bright,
@@ -277,12 +265,12 @@ fn index(
         let _ = writeln!(
             h,
             "<tr><th><a href=\"{n}/summary.json\">{t}</a></th><td>{}</td><td>{ci}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            fmt(rep.phi.map(|p| p.phi)),
-            fmt(c.map(|c| c.f_c)),
-            fmt(c.map(|c| c.nu)),
-            fmt(c.map(|c| c.err_min)),
+            fmt(rep.phi.map(|p| p.phi), 3),
+            fmt(c.map(|c| c.f_c), 3),
+            fmt(c.map(|c| c.nu), 3),
+            fmt(c.map(|c| c.err_min), 3),
             df.unwrap_or_else(|| "—".into()),
-            fmt(rep.fisher.as_ref().map(|f| f.tau)),
+            fmt(rep.fisher.as_ref().map(|f| f.tau), 3),
             n = r.name,
             t = r.title,
         );
@@ -300,7 +288,7 @@ fn index(
                 c.mean_contacts,
                 c.s_max,
                 c.f_at_s_max,
-                fmt(c.f_p)
+                fmt(c.f_p, 3)
             );
         }
     }

@@ -22,6 +22,14 @@ impl GreyImage {
         Ok(channel(&read(path)?, Channel::Gray))
     }
 
+    /// The image as 8-bit grey levels (intensities clamped to [0, 1]), to save it.
+    pub fn to_luma8(&self) -> image::GrayImage {
+        image::GrayImage::from_fn(self.width as u32, self.height as u32, |x, y| {
+            let v = self.data[y as usize * self.width + x as usize];
+            image::Luma([(v.clamp(0.0, 1.0) * 255.0).round() as u8])
+        })
+    }
+
     /// Whether the disk of radius `radius` at (x, y) lies wholly inside the image, away from
     /// its border pixels (where the stencil is not defined).
     pub fn holds_disk(&self, x: f64, y: f64, radius: f64) -> bool {

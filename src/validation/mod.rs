@@ -287,14 +287,9 @@ impl Trial {
         };
         std::fs::create_dir_all(dir).map_err(|e| failed(dir, e.to_string()))?;
         for (name, image) in [("bright.png", &self.bright), ("polar.png", &self.polar)] {
-            let bytes = image
-                .data
-                .iter()
-                .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
-                .collect();
             let path = dir.join(name);
-            image::GrayImage::from_raw(image.width as u32, image.height as u32, bytes)
-                .ok_or_else(|| failed(&path, "the image's size".to_string()))?
+            image
+                .to_luma8()
                 .save(&path)
                 .map_err(|e| failed(&path, e.to_string()))?;
         }
