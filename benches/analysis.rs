@@ -7,13 +7,14 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use photonet::analysis::collapse::{self, CollapseCurve, CollapseParams};
 use photonet::analysis::ensemble::SizeCurves;
-use photonet::analysis::network::{Network, SpanRule, DEFAULT_SIDE_TOL};
+use photonet::analysis::network::{Network, SideRule, SpanRule, DEFAULT_SIDE_TOL};
 use photonet::analysis::sweep::{self, Levels};
 use photonet::synthetic::{triangular, ForceModel, Triangular};
 
 fn network(side: usize, seed: u64) -> Network {
     let frame = triangular(&Triangular::square(side, ForceModel::Site, seed));
-    Network::from_frame(&frame, DEFAULT_SIDE_TOL).expect("a generated frame is valid")
+    Network::from_frame(&frame, SideRule::tolerance(DEFAULT_SIDE_TOL))
+        .expect("a generated frame is valid")
 }
 
 fn sweeps(c: &mut Criterion) {

@@ -18,6 +18,7 @@ pub mod plot;
 pub mod report;
 pub mod spatial;
 pub mod stress;
+pub mod study;
 pub mod synthetic;
 pub mod units;
 pub mod validation;

@@ -25,6 +25,7 @@ pub fn summary(report: &Report, inputs: Value) -> Value {
                 "f_p": c.f_p,
                 "pressure": s.pressure.map(|p| p.mean),
                 "pressure_se": s.pressure.and_then(|p| p.se),
+                "sides_from_walls": s.sides_from_walls,
             })
         })
         .collect();
@@ -33,6 +34,7 @@ pub fn summary(report: &Report, inputs: Value) -> Value {
         "phi": report.phi.map(|p| p.phi),
         "phi_ci95": report.phi.and_then(|p| p.ci95),
         "phi_se": report.phi.and_then(|p| p.fit.slope_se),
+        "phi_bootstrap_ci95": report.phi.and_then(|p| p.bootstrap_ci95),
         "f_c": col.map(|c| c.f_c),
         "nu": col.map(|c| c.nu),
         "err_min": col.map(|c| c.err_min),

@@ -462,3 +462,80 @@ fn the_mission_demo_reads_its_own_pictures_back_and_reports_both_routes() {
     assert_eq!(image.particles.len(), truth.particles.len());
     assert!(report.join("pictures/L8/overlay.png").is_file());
 }
+
+/// A small study of one system in two batches: every ρ of Table I analysed by size and cut into
+/// parts, the tables written after each batch, the second batch resuming the first's frames,
+/// wall contacts deciding percolation.
+#[test]
+fn the_study_writes_the_tables_in_batches_and_resumes() {
+    let tmp = util::tempdir();
+    let (out, runs) = (tmp.path().join("results"), tmp.path().join("runs"));
+    let args = [
+        "study",
+        "--systems",
+        "reference",
+        "--L",
+        "8,12",
+        "--realizations",
+        "2",
+        "--batch",
+        "1",
+        "--vc",
+        "2e-3",
+        "--out",
+        out.to_str().unwrap(),
+        "--runs",
+        runs.to_str().unwrap(),
+    ];
+    let first = util::run(&args);
+    let (stdout, stderr) = util::text(&first);
+    assert!(first.status.success(), "{stderr}");
+    assert!(stdout.contains("1 of 2 realizations") && stdout.contains("2 of 2 realizations"));
+    assert!(
+        stdout.contains("4 realizations in this shard: 2 already finished, 2 to run"),
+        "the second batch keeps the first's frames: {stdout}"
+    );
+    let table = std::fs::read_to_string(out.join("reference/table.csv")).unwrap();
+    let rows: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(rows.len(), 5, "ρ = 0.82 … 0.90: {table}");
+    assert!(rows.iter().all(|r| r.split(',').nth(1) == Some("2")));
+    for rho in ["0.820", "0.900"] {
+        for dir in [
+            format!("reference/rho{rho}"),
+            format!("reference/subdomains/rho{rho}"),
+        ] {
+            let summary: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(out.join(&dir).join("summary.json")).unwrap(),
+            )
+            .unwrap();
+            for size in summary["sizes"].as_array().unwrap() {
+                // Cut 4×4, the four inner parts of each frame have no wall.
+                let frames = size["frames"].as_u64().unwrap();
+                let walled = if size["label"] == "1/16" {
+                    frames * 12 / 16
+                } else {
+                    frames
+                };
+                assert_eq!(
+                    size["sides_from_walls"].as_u64().unwrap(),
+                    walled,
+                    "{dir} {}: the outer sides come from walls.csv",
+                    size["label"]
+                );
+            }
+        }
+    }
+    for figure in ["exponents.png", "pressure.png"] {
+        assert!(out.join("reference").join(figure).is_file());
+    }
+    let md = std::fs::read_to_string(out.join("tables.md")).unwrap();
+    assert!(
+        md.contains("### reference") && md.contains("| 0.900 | 2 |"),
+        "{md}"
+    );
+    // Everything is there: a rerun simulates nothing.
+    let again = util::run(&args);
+    let (stdout, _) = util::text(&again);
+    assert!(again.status.success());
+    assert!(stdout.contains("4 realizations in this shard: 4 already finished, 0 to run"));
+}

@@ -1,7 +1,7 @@
 //! Cluster statistics on networks small enough to count by hand, the crystal thought experiment,
 //! and the subdomain cut.
 
-use photonet::analysis::network::{Network, SpanRule};
+use photonet::analysis::network::{Network, SideRule, SpanRule};
 use photonet::analysis::sweep::{self, Levels};
 use photonet::analysis::{self, subdomain, AnalysisOptions, SizeGroup};
 use photonet::frame::{Contacts, Domain, Frame, FrameMeta, Particles, Source, Units};
@@ -83,7 +83,7 @@ fn hand_counted_clusters_for_each_span_rule() {
 #[test]
 fn crystal_with_equal_forces_is_one_cluster_up_to_the_mean_force() {
     let frame = synthetic::square_crystal(64, 2.5);
-    let net = Network::from_frame(&frame, 1.5).unwrap();
+    let net = Network::from_frame(&frame, SideRule::tolerance(1.5)).unwrap();
     let report = analysis::analyze(
         vec![SizeGroup {
             label: "crystal".into(),
@@ -150,7 +150,7 @@ fn four_parts_equal_four_hand_made_frames() {
         3,
     ));
     let d = whole.meta.domain;
-    let parts = subdomain::split(&whole, 4, 1.5).unwrap();
+    let parts = subdomain::split(&whole, 4, SideRule::tolerance(1.5)).unwrap();
     assert_eq!(parts.len(), 4);
     let (mx, my) = (0.5 * (d.x0 + d.x1), 0.5 * (d.y0 + d.y1));
     let p = &whole.particles;
@@ -177,7 +177,11 @@ fn four_parts_equal_four_hand_made_frames() {
             y0: if cy == 0 { d.y0 } else { my },
             y1: if cy == 0 { my } else { d.y1 },
         };
-        let by_hand = Network::from_frame(&frame_of(&tuples, &contacts, domain), 1.5).unwrap();
+        let by_hand = Network::from_frame(
+            &frame_of(&tuples, &contacts, domain),
+            SideRule::tolerance(1.5),
+        )
+        .unwrap();
         assert_eq!(part.len(), by_hand.len(), "part {q}");
         assert_eq!(part.contacts(), by_hand.contacts(), "part {q}");
         for rule in [SpanRule::Any, SpanRule::X, SpanRule::Y, SpanRule::Both] {
@@ -222,7 +226,7 @@ fn wall_pressure_is_wall_force_per_perimeter_length() {
         normal: vec![2.0, 3.0, 3.0],
         tangential: vec![0.0, 0.1, -0.1],
     });
-    let net = Network::from_frame(&frame, 1.5).unwrap();
+    let net = Network::from_frame(&frame, SideRule::tolerance(1.5)).unwrap();
     // Perimeter 4 × 4 = 16, total wall force 8.
     assert_eq!(net.wall_pressure, Some(0.5));
     let tmp = tempfile::tempdir().unwrap();
@@ -231,4 +235,73 @@ fn wall_pressure_is_wall_force_per_perimeter_length() {
         Frame::read(&tmp.path().join("f")).unwrap().walls,
         frame.walls
     );
+}
+
+/// A chain of 10 unit disks across a box 10 wide: its end disks lie at both side walls, but
+/// only the left one presses on its wall. By the wall rule the chain touches the left side only
+/// and does not percolate; by the tolerance it spans; a frame without walls falls back to the
+/// tolerance; in a cut into 2 the wall rule holds on the outer sides only.
+#[test]
+fn wall_contacts_decide_which_sides_a_cluster_touches() {
+    use photonet::analysis::network::side;
+    use photonet::frame::{Wall, WallContacts};
+    let tuples: Vec<(f64, f64, f64)> = (0..10).map(|k| (0.5 + k as f64, 2.0, 1.0)).collect();
+    let contacts: Vec<(usize, usize)> = (0..9).map(|k| (k, k + 1)).collect();
+    let domain = Domain {
+        x0: 0.0,
+        y0: 0.0,
+        x1: 10.0,
+        y1: 4.0,
+    };
+    let mut frame = frame_of(&tuples, &contacts, domain);
+    let levels = Levels::default();
+    let spans = |net: &Network| sweep::sweep(net, &levels, SpanRule::X)[0].spanning;
+
+    let no_walls = Network::from_frame(&frame, SideRule::DEFAULT).unwrap();
+    assert!(!no_walls.sides_from_walls);
+    assert_eq!(
+        spans(&no_walls),
+        1,
+        "without walls.csv the tolerance decides"
+    );
+
+    frame.walls = Some(WallContacts {
+        particle: vec![0],
+        wall: vec![Wall::Left],
+        normal: vec![1.0],
+        tangential: vec![0.0],
+    });
+    let by_walls = Network::from_frame(&frame, SideRule::DEFAULT).unwrap();
+    assert!(by_walls.sides_from_walls);
+    assert_eq!(by_walls.sides[0], side::LEFT);
+    assert_eq!(
+        by_walls.sides[9], 0,
+        "near the right wall but not pressing on it"
+    );
+    assert_eq!(spans(&by_walls), 0);
+    let by_tolerance = Network::from_frame(&frame, SideRule::tolerance(1.5)).unwrap();
+    assert_eq!(spans(&by_tolerance), 1);
+
+    // Cut in 2 at x = 5: the left part's left side is a wall, its right side a cut.
+    let parts = subdomain::split(&frame, 2, SideRule::DEFAULT).unwrap();
+    let lower_left = &parts[0];
+    assert_eq!(lower_left.len(), 5);
+    assert_eq!(
+        lower_left.sides[0] & side::LEFT,
+        side::LEFT,
+        "presses on the wall"
+    );
+    assert_eq!(
+        lower_left.sides[4] & side::RIGHT,
+        side::RIGHT,
+        "within the tolerance of the cut"
+    );
+    assert_eq!(spans(lower_left), 1);
+    let lower_right = &parts[1];
+    assert_eq!(
+        lower_right.sides[4] & side::RIGHT,
+        0,
+        "the wall rule on the outer side"
+    );
+    assert_eq!(spans(lower_right), 0);
 }

@@ -4,7 +4,7 @@
 //! `PROPTEST_CASES` sets the number of cases (default 256 per property).
 
 use crate::util;
-use photonet::analysis::network::{Network, SpanRule, DEFAULT_SIDE_TOL};
+use photonet::analysis::network::{Network, SideRule, SpanRule};
 use photonet::analysis::sweep::{self, Levels};
 use photonet::frame::{files, Frame};
 use photonet::picture::{self, Channel};
@@ -77,7 +77,7 @@ fn apply(bytes: &mut Vec<u8>, edits: &[Edit]) {
 fn read_and_sweep(dir: &Path) {
     let start = Instant::now();
     if let Ok(frame) = Frame::read(dir) {
-        if let Ok(net) = Network::from_frame(&frame, DEFAULT_SIDE_TOL) {
+        if let Ok(net) = Network::from_frame(&frame, SideRule::DEFAULT) {
             sweep::sweep(
                 &net,
                 &Levels {

@@ -2,7 +2,7 @@
 //! triangular lattice make the network at threshold F̄ site percolation with p = e^{−F̄}, and
 //! p_c = ½ on the triangular lattice, so f_c = ln 2, ν = 4/3 and D_f = 91/48 as L → ∞.
 
-use photonet::analysis::network::{Network, SpanRule, DEFAULT_SIDE_TOL};
+use photonet::analysis::network::{Network, SideRule, SpanRule};
 use photonet::analysis::sweep::{self, Levels};
 use photonet::analysis::{self, fit::LinearFit, AnalysisOptions, Report, SizeGroup};
 use photonet::synthetic::{triangular, ForceModel, Triangular};
@@ -17,7 +17,7 @@ fn ensemble(side: usize, realizations: u64) -> Vec<Network> {
                 ForceModel::Site,
                 1000 * side as u64 + r,
             ));
-            Network::from_frame(&frame, DEFAULT_SIDE_TOL).unwrap()
+            Network::from_frame(&frame, SideRule::DEFAULT).unwrap()
         })
         .collect()
 }

@@ -187,9 +187,7 @@ impl Params {
             return bad("v_init", self.v_init, "≥ 0");
         }
         if self.vc > 0.0 {
-            // Each wall travels (L − L √(ρ_start/ρ_end))/2 at v_c.
-            let travel = 0.5 * self.l as f64 * (1.0 - (self.rho_start / self.rho_end).sqrt());
-            let steps = travel / self.vc / self.dt;
+            let steps = self.compression_steps();
             if steps > MAX_STEPS {
                 return Err(format!(
                     "vc = {:e}: the compression would take {steps:.1e} steps of dt, more than {MAX_STEPS:.0e}",
@@ -267,6 +265,13 @@ impl Params {
     pub fn memory_bytes(&self) -> f64 {
         let l = self.l as f64;
         1024.0 * (self.rho_start * l * l / (PI / 4.0 * self.mean_d2()) + 4.0 * l)
+    }
+
+    /// Time steps of the compression from ρ_start to ρ_end, relaxation stops excluded: each wall
+    /// travels (L − L √(ρ_start/ρ_end))/2 (in d_ave) at v_c (d_ave/τ_c), in steps of dt (τ_c).
+    pub fn compression_steps(&self) -> f64 {
+        let travel = 0.5 * self.l as f64 * (1.0 - (self.rho_start / self.rho_end).sqrt());
+        travel / self.vc / self.dt
     }
 
     /// Number of mobile disks, N_p = round(ρ_start L² / (π ⟨d²⟩ / 4)) (the paper's N_p ≈ 2000 at L = 50).

@@ -6,6 +6,7 @@
 //! come from the [`collapse`], ν again from the drift of f_p ([`finite_size`]); at the thresholds,
 //! [`boxcount`] gives D_f and [`fisher`] τ; [`structure`] adds g(r), g_f(r) and Q₆.
 
+pub mod bootstrap;
 pub mod boxcount;
 pub mod collapse;
 pub mod ensemble;
@@ -23,7 +24,7 @@ use ensemble::SizeCurves;
 use finite_size::ThresholdDrift;
 use fisher::Fisher;
 use fit::LinearFit;
-use network::{Network, SpanRule};
+use network::{Network, SideRule, SpanRule};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use structure::{Structure, StructureParams, StructureSums};
@@ -76,8 +77,8 @@ pub struct AnalysisOptions {
     pub levels: Levels,
     /// Percolation rule.
     pub span: SpanRule,
-    /// A disk touches a side when it comes within this many mean radii of it.
-    pub side_tol: f64,
+    /// Which particles touch which side of the domain.
+    pub sides: SideRule,
     /// Collapse search.
     pub collapse: CollapseParams,
     /// Box counting.
@@ -91,7 +92,7 @@ impl Default for AnalysisOptions {
         AnalysisOptions {
             levels: Levels::default(),
             span: SpanRule::Any,
-            side_tol: network::DEFAULT_SIDE_TOL,
+            sides: SideRule::DEFAULT,
             collapse: CollapseParams::default(),
             boxcount: BoxCountParams::default(),
             structure: StructureParams::default(),
@@ -148,6 +149,8 @@ pub struct SizeResult {
     pub ns_spanning: BTreeMap<u32, u64>,
     /// Wall pressure over the systems that have walls.
     pub pressure: Option<MeanSe>,
+    /// How many of the systems found some of their sides from wall contacts.
+    pub sides_from_walls: usize,
 }
 
 /// φ from ln S_max = φ ln N + c.
@@ -157,8 +160,10 @@ pub struct PhiFit {
     pub fit: LinearFit,
     /// φ.
     pub phi: f64,
-    /// 95% confidence interval (needs three sizes).
+    /// 95% confidence interval of the regression (needs three sizes).
     pub ci95: Option<[f64; 2]>,
+    /// 95% bootstrap interval over the systems of each size ([`bootstrap`]).
+    pub bootstrap_ci95: Option<[f64; 2]>,
 }
 
 /// D_f over the systems of the largest size.
@@ -235,6 +240,7 @@ pub fn analyze(
     let last = groups.len() - 1;
 
     let mut sizes = Vec::with_capacity(groups.len());
+    let mut all_sweeps = Vec::with_capacity(groups.len());
     let mut fractal_values = Vec::new();
     let mut example = None;
     for (g, group) in groups.iter().enumerate() {
@@ -287,7 +293,9 @@ pub fn analyze(
             ns,
             ns_spanning,
             pressure: MeanSe::of(&pressures),
+            sides_from_walls: group.systems.iter().filter(|s| s.sides_from_walls).count(),
         });
+        all_sweeps.push(sweeps);
     }
 
     let phi = if sizes.len() >= 2 {
@@ -296,6 +304,7 @@ pub fn analyze(
         LinearFit::new(&ln_n, &ln_s).map(|fit| PhiFit {
             phi: fit.slope,
             ci95: fit.slope_ci95(),
+            bootstrap_ci95: bootstrap::phi_ci95(&all_sweeps, &ln_n),
             fit,
         })
     } else {

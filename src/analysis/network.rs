@@ -2,7 +2,7 @@
 //! touch which side of the domain.
 
 use super::AnalysisError;
-use photonet_sim::frame::{Domain, Frame};
+use photonet_sim::frame::{Domain, Frame, Wall};
 use serde::Serialize;
 
 /// Bit flags for the four sides of the domain a particle touches.
@@ -48,6 +48,49 @@ impl SpanRule {
 /// The default side tolerance δ/r̄ (the rule of the Python peer in `shared/bench/python_ref`).
 pub const DEFAULT_SIDE_TOL: f64 = 1.5;
 
+/// How a particle is found to touch a side of the domain.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SideRule {
+    /// Where the frame has wall contacts (`walls.csv`), a particle touches a wall's side exactly
+    /// when it presses on that wall: the physical rule of a simulated box.
+    pub walls: bool,
+    /// Otherwise (a frame without wall contacts, the inner cuts of a subdomain, or `walls` off)
+    /// a disk touches a side when its edge comes within this many mean radii of it.
+    pub tol: f64,
+}
+
+impl SideRule {
+    /// Wall contacts where they exist, the default tolerance elsewhere.
+    pub const DEFAULT: SideRule = SideRule {
+        walls: true,
+        tol: DEFAULT_SIDE_TOL,
+    };
+
+    /// The geometric rule alone, with tolerance `tol` mean radii.
+    pub fn tolerance(tol: f64) -> SideRule {
+        SideRule { walls: false, tol }
+    }
+
+    /// The [`side`] flags of the walls each particle of `frame` presses on, when this rule takes
+    /// them from the frame (`None`: the frame has no wall contacts, or the rule ignores them).
+    pub fn wall_flags(&self, frame: &Frame) -> Option<Vec<u8>> {
+        let walls = frame
+            .walls
+            .as_ref()
+            .filter(|w| self.walls && !w.particle.is_empty())?;
+        let mut flags = vec![0u8; frame.particles.len()];
+        for (&k, wall) in walls.particle.iter().zip(&walls.wall) {
+            flags[k] |= match wall {
+                Wall::Left => side::LEFT,
+                Wall::Right => side::RIGHT,
+                Wall::Bottom => side::BOTTOM,
+                Wall::Top => side::TOP,
+            };
+        }
+        Some(flags)
+    }
+}
+
 /// A system ready for the threshold sweep.
 ///
 /// * `force[k] / ⟨force⟩` is the normalised force `f_k` that is compared with the threshold F̄
@@ -77,6 +120,8 @@ pub struct Network {
     /// Wall pressure: total normal wall force over the domain's perimeter (force per length),
     /// when the frame has `walls.csv`.
     pub wall_pressure: Option<f64>,
+    /// Whether some of `sides` came from wall contacts rather than the tolerance.
+    pub sides_from_walls: bool,
 }
 
 impl Network {
@@ -147,11 +192,21 @@ impl Network {
             offsets,
             neighbours,
             wall_pressure: None,
+            sides_from_walls: false,
         })
     }
 
-    /// The network of a whole frame, its domain the frame's.
-    pub fn from_frame(frame: &Frame, side_tol: f64) -> Result<Network, AnalysisError> {
+    /// Replaces the flags of the sides in `mask` by `walls` (flags per particle), keeping the
+    /// geometric flags of the other sides.
+    pub fn take_wall_sides(&mut self, walls: &[u8], mask: u8) {
+        for (s, &w) in self.sides.iter_mut().zip(walls) {
+            *s = (*s & !mask) | (w & mask);
+        }
+        self.sides_from_walls = mask != 0;
+    }
+
+    /// The network of a whole frame, its domain the frame's, its sides found by `rule`.
+    pub fn from_frame(frame: &Frame, rule: SideRule) -> Result<Network, AnalysisError> {
         let p = &frame.particles;
         let edges: Vec<(usize, usize)> = frame
             .contacts
@@ -167,8 +222,11 @@ impl Network {
             &p.force,
             &edges,
             frame.meta.domain,
-            side_tol,
+            rule.tol,
         )?;
+        if let Some(flags) = rule.wall_flags(frame) {
+            net.take_wall_sides(&flags, side::LEFT | side::RIGHT | side::BOTTOM | side::TOP);
+        }
         net.wall_pressure = frame.walls.as_ref().map(|w| {
             let d = frame.meta.domain;
             w.normal.iter().sum::<f64>() / (2.0 * (d.width() + d.height()))

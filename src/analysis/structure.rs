@@ -157,7 +157,7 @@ impl StructureSums {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::network::DEFAULT_SIDE_TOL;
+    use crate::analysis::network::SideRule;
     use crate::frame::Domain;
     use crate::synthetic::{square_crystal, triangular, ForceModel, Triangular};
     use rand::{Rng, SeedableRng};
@@ -174,13 +174,13 @@ mod tests {
     fn q6_is_one_on_a_triangular_lattice_and_negative_on_a_square_one() {
         let mut t = Triangular::square(20, ForceModel::Contact, 1);
         t.jitter = 0.0;
-        let tri = Network::from_frame(&triangular(&t), DEFAULT_SIDE_TOL).unwrap();
+        let tri = Network::from_frame(&triangular(&t), SideRule::DEFAULT).unwrap();
         assert!((structure_of(&[tri]).q6 - 1.0).abs() < 1e-9);
         // Square lattice: consecutive contacts 90° apart give cos 540° = −1, except where a missing
         // neighbour leaves a 180° gap inside the sorted angles (cos 1080° = +1): the 18 top-edge
         // particles (gap across +90°) and 18 right-edge ones (across 0°) average to 0. So
         // Q6 = −(400 − 36)/400 = −0.91 on a 20 × 20 crystal.
-        let sq = Network::from_frame(&square_crystal(20, 1.0), DEFAULT_SIDE_TOL).unwrap();
+        let sq = Network::from_frame(&square_crystal(20, 1.0), SideRule::DEFAULT).unwrap();
         let q6 = structure_of(&[sq]).q6;
         assert!((q6 + 0.91).abs() < 1e-9, "square Q6 = {q6}");
     }
@@ -208,7 +208,7 @@ mod tests {
                     &vec![1.0; n],
                     &[],
                     domain,
-                    DEFAULT_SIDE_TOL,
+                    SideRule::DEFAULT.tol,
                 )
                 .unwrap()
             })
@@ -233,7 +233,7 @@ mod tests {
                 .map(|s| {
                     Network::from_frame(
                         &triangular(&Triangular::square(60, forces, s)),
-                        DEFAULT_SIDE_TOL,
+                        SideRule::DEFAULT,
                     )
                     .unwrap()
                 })

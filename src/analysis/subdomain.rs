@@ -6,9 +6,10 @@
 //! belongs to the part that holds its centre (centres outside the domain go to the nearest part);
 //! a contact whose ends lie in different parts is dropped from both; each part's domain is its
 //! cell, so percolating means connecting the cell's opposite sides, and forces are normalised by
-//! the part's own mean.
+//! the part's own mean. On a side that is one of the frame's walls, a particle touches it when the
+//! [`SideRule`] says it touches the wall; on an inner cut, by the rule's tolerance.
 
-use super::network::Network;
+use super::network::{side, Network, SideRule};
 use super::AnalysisError;
 use photonet_sim::frame::{Domain, Frame};
 
@@ -39,7 +40,7 @@ pub fn grid_for(parts: usize, domain: &Domain) -> (usize, usize) {
 }
 
 /// Cuts `frame` into `parts` systems.
-pub fn split(frame: &Frame, parts: usize, side_tol: f64) -> Result<Vec<Network>, AnalysisError> {
+pub fn split(frame: &Frame, parts: usize, rule: SideRule) -> Result<Vec<Network>, AnalysisError> {
     if parts == 0 {
         return Err(AnalysisError::Empty(
             "a domain cannot be cut into 0 parts".into(),
@@ -55,6 +56,7 @@ pub fn split(frame: &Frame, parts: usize, side_tol: f64) -> Result<Vec<Network>,
         cy * nx + cx
     };
     let owner: Vec<usize> = (0..p.len()).map(cell).collect();
+    let wall_flags = rule.wall_flags(frame);
     let mut local = vec![0usize; p.len()];
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); parts];
     for (k, &o) in owner.iter().enumerate() {
@@ -77,16 +79,29 @@ pub fn split(frame: &Frame, parts: usize, side_tol: f64) -> Result<Vec<Network>,
                 y1: d.y0 + (cy + 1) as f64 * h,
             };
             let pick = |v: &[f64]| members[c].iter().map(|&k| v[k]).collect::<Vec<f64>>();
-            Network::new(
+            let mut net = Network::new(
                 pick(&p.x),
                 pick(&p.y),
                 pick(&p.r),
                 &pick(&p.force),
                 &edges[c],
                 domain,
-                side_tol,
-            )
-            .map_err(|e| AnalysisError::Part {
+                rule.tol,
+            );
+            if let (Ok(net), Some(flags)) = (&mut net, &wall_flags) {
+                let outer = [
+                    (cx == 0, side::LEFT),
+                    (cx + 1 == nx, side::RIGHT),
+                    (cy == 0, side::BOTTOM),
+                    (cy + 1 == ny, side::TOP),
+                ]
+                .iter()
+                .filter(|(on, _)| *on)
+                .fold(0, |m, (_, s)| m | s);
+                let mine: Vec<u8> = members[c].iter().map(|&k| flags[k]).collect();
+                net.take_wall_sides(&mine, outer);
+            }
+            net.map_err(|e| AnalysisError::Part {
                 part: format!(
                     "part {} of {parts} (column {cx}, row {cy} of {nx}×{ny})",
                     c + 1

@@ -3,7 +3,7 @@
 use super::output::OutputDir;
 use super::progress;
 use crate::analysis::collapse::CollapseParams;
-use crate::analysis::network::{Network, SpanRule};
+use crate::analysis::network::{Network, SideRule, SpanRule};
 use crate::analysis::sweep::Levels;
 use crate::analysis::{self, subdomain, AnalysisOptions, Report, SizeGroup};
 use crate::frame::{files, Frame};
@@ -38,9 +38,14 @@ pub struct AnalyzeArgs {
     /// Percolation rule: a cluster must connect left–right (x), bottom–top (y), either (any) or both.
     #[arg(long, value_enum, default_value_t = defaults().span)]
     pub span: SpanRule,
-    /// A disk touches a side of the domain when its edge comes within this many mean radii of it.
-    #[arg(long, default_value_t = defaults().side_tol, value_name = "RADII")]
+    /// A disk touches a side of the domain when its edge comes within this many mean radii of it
+    /// (where the frame has no wall contacts, at subdomain cuts, or with --ignore-walls).
+    #[arg(long, default_value_t = defaults().sides.tol, value_name = "RADII")]
     pub side_tol: f64,
+    /// Find the sides by --side-tol even where the frame has wall contacts (walls.csv); by
+    /// default a particle touches a wall's side when it presses on that wall.
+    #[arg(long)]
+    pub ignore_walls: bool,
     /// Number of force thresholds F̄ (dimensionless, units of the mean force).
     #[arg(long, default_value_t = defaults().levels.count)]
     pub levels: usize,
@@ -75,7 +80,8 @@ impl AnalyzeArgs {
             subdomains: Vec::new(),
             no_full: false,
             span: d.span,
-            side_tol: d.side_tol,
+            side_tol: d.sides.tol,
+            ignore_walls: !d.sides.walls,
             levels: d.levels.count,
             f_max: d.levels.max,
             window_fraction: d.collapse.window_fraction,
@@ -121,7 +127,10 @@ impl AnalyzeArgs {
                 count: self.levels,
             },
             span: self.span,
-            side_tol: self.side_tol,
+            sides: SideRule {
+                walls: !self.ignore_walls,
+                tol: self.side_tol,
+            },
             collapse: CollapseParams {
                 points: self.points,
                 window_fraction: self.window_fraction,
@@ -239,9 +248,9 @@ fn groups(
     args: &AnalyzeArgs,
     options: &AnalysisOptions,
 ) -> anyhow::Result<Vec<SizeGroup>> {
-    let side_tol = options.side_tol;
+    let sides = options.sides;
     let whole = |k: usize| {
-        Network::from_frame(&frames[k], side_tol)
+        Network::from_frame(&frames[k], sides)
             .and_then(|net| analysis::check_memory(&net, options).map(|()| net))
             .with_context(|| format!("{}", paths[k].display()))
     };
@@ -264,7 +273,7 @@ fn groups(
         let mut systems = Vec::new();
         for k in 0..frames.len() {
             systems.extend(
-                subdomain::split(&frames[k], parts, side_tol)
+                subdomain::split(&frames[k], parts, sides)
                     .with_context(|| format!("{}: cut into {parts}", paths[k].display()))?,
             );
         }
@@ -359,11 +368,14 @@ pub fn print_summary(report: &Report, dir: &Path, figures: &[String]) {
         );
     }
     let phi = report.phi;
+    let interval = |ci: Option<[f64; 2]>| {
+        ci.map_or("—".to_string(), |[lo, hi]| format!("[{lo:.3}, {hi:.3}]"))
+    };
     println!(
-        "phi = {}  95% CI {}",
+        "phi = {}  95% CI {} (regression), {} (bootstrap over systems)",
         fmt(phi.map(|p| p.phi), 3),
-        phi.and_then(|p| p.ci95)
-            .map_or("—".to_string(), |[lo, hi]| format!("[{lo:.3}, {hi:.3}]"))
+        interval(phi.and_then(|p| p.ci95)),
+        interval(phi.and_then(|p| p.bootstrap_ci95))
     );
     let c = report.collapse.as_ref();
     println!(

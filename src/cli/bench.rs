@@ -10,7 +10,7 @@
 use crate::analysis::collapse::{self, CollapseCurve, CollapseParams};
 use crate::analysis::ensemble::SizeCurves;
 use crate::analysis::fit::LinearFit;
-use crate::analysis::network::{Network, SpanRule, DEFAULT_SIDE_TOL};
+use crate::analysis::network::{Network, SideRule, SpanRule, DEFAULT_SIDE_TOL};
 use crate::analysis::sweep::{self, LevelStats, Levels};
 use crate::bench::python::{self, PythonPeer};
 use crate::bench::{lammps, time_min};
@@ -127,7 +127,7 @@ fn analysis(args: &AnalysisBench) -> anyhow::Result<()> {
             None => {
                 let frame =
                     synthetic::triangular(&Triangular::square(side, ForceModel::Site, 12345));
-                Network::from_frame(&frame, DEFAULT_SIDE_TOL)?
+                Network::from_frame(&frame, SideRule::tolerance(DEFAULT_SIDE_TOL))?
             }
         };
         let n = net.len();
@@ -180,7 +180,7 @@ fn analysis(args: &AnalysisBench) -> anyhow::Result<()> {
                 .map(|r| {
                     let frame =
                         synthetic::triangular(&Triangular::square(side, ForceModel::Site, r));
-                    Network::from_frame(&frame, DEFAULT_SIDE_TOL)
+                    Network::from_frame(&frame, SideRule::tolerance(DEFAULT_SIDE_TOL))
                 })
                 .collect::<Result<_, _>>()?;
             let sweeps: Vec<Vec<LevelStats>> = nets

@@ -13,6 +13,7 @@ mod output;
 mod progress;
 mod render;
 mod simulate;
+mod study;
 mod validate;
 mod values;
 
@@ -46,6 +47,9 @@ pub enum Command {
     /// Built-in default run: generated packings with a known answer, analysed (or --mission:
     /// simulate, photograph, read the pictures back and analyse both).
     Demo(demo::DemoArgs),
+    /// The paper reproduced: the four systems at the paper's packing fractions, simulated,
+    /// analysed by size and cut into parts, tabulated (Tables I–II) and drawn.
+    Study(study::StudyArgs),
     /// Benchmarks that print figures, against the peers in shared/bench.
     Bench(bench::BenchArgs),
 }
@@ -78,6 +82,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Demo(args) => demo::run(&args),
+        Command::Study(args) => study::run(&args),
         Command::Bench(args) => bench::run(&args),
     }
 }

@@ -26,7 +26,8 @@ pub enum SystemName {
 }
 
 impl SystemName {
-    fn named(self) -> NamedSystem {
+    /// The simulator's name of the system.
+    pub(super) fn named(self) -> NamedSystem {
         match self {
             SystemName::Reference => NamedSystem::Reference,
             SystemName::MonoFrictional => NamedSystem::MonoFrictional,
@@ -34,7 +35,8 @@ impl SystemName {
             SystemName::MonoFrictionless => NamedSystem::MonoFrictionless,
         }
     }
-    fn label(self) -> &'static str {
+    /// The name on the command line and in frames.
+    pub(super) fn label(self) -> &'static str {
         match self {
             SystemName::Reference => "reference",
             SystemName::MonoFrictional => "mono-frictional",
@@ -436,8 +438,10 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     for job in &jobs {
         check_existing(args, job, &targets)?;
     }
-    let (done, todo): (Vec<&Job>, Vec<&Job>) =
+    let (done, mut todo): (Vec<&Job>, Vec<&Job>) =
         jobs.iter().partition(|j| finished(&j.dir, &targets));
+    // Largest first: the long runs start at once instead of trailing at the end.
+    todo.sort_by_key(|j| (std::cmp::Reverse(j.l), j.index));
     println!(
         "{} realizations in this shard: {} already finished, {} to run; frames under {}",
         jobs.len(),

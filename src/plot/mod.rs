@@ -1,9 +1,11 @@
 //! PNG figures of an analysis [`Report`], drawn with `plotters`: S(F̄) and P(F̄), the φ fit, the
-//! collapse, the err landscape, n_s at f_p, the box-counting fit, g(r) and g_f(r).
+//! collapse, the err landscape, n_s at f_p, the box-counting fit, g(r) and g_f(r); and the study's exponents and pressure against ρ.
 
 mod network;
+mod study;
 
 pub use network::draw_network;
+pub use study::draw_study;
 
 use crate::analysis::Report;
 use plotters::coord::Shift;

@@ -8,7 +8,7 @@
 //! A detected disk matches the true disk nearest to it when their centres are closer than half
 //! the true radius; each true disk is matched at most once.
 
-use crate::analysis::network::{Network, SpanRule, DEFAULT_SIDE_TOL};
+use crate::analysis::network::{Network, SideRule, SpanRule};
 use crate::analysis::sweep::{self, Levels};
 use crate::detect::contacts::{self, ContactRule};
 use crate::detect::disks::{RadiusRange, Region};
@@ -362,7 +362,7 @@ pub fn match_disks(truth: &Frame, analysed: &Analysed) -> Vec<Option<usize>> {
 /// (the largest F̄ with a spanning cluster, S_max, F̄ at S_max) of one frame over the default
 /// levels.
 fn percolation_summary(frame: &Frame) -> Result<[f64; 3], ValidationError> {
-    let net = Network::from_frame(frame, DEFAULT_SIDE_TOL)?;
+    let net = Network::from_frame(frame, SideRule::DEFAULT)?;
     let levels = Levels::default();
     let stats = sweep::sweep(&net, &levels, SpanRule::Any);
     let fp = (0..levels.count)
