@@ -404,7 +404,6 @@ fn the_mission_demo_reads_its_own_pictures_back_and_reports_both_routes() {
     let report = tmp.path().join("report");
     let out = util::run(&[
         "demo",
-        "--mission",
         "--sizes",
         "6,8",
         "--realizations",

@@ -1,9 +1,9 @@
 //! `photonet demo`: the built-in default runs.
 //!
-//! By default, ensembles of triangular-lattice packings of several sizes ([`crate::synthetic`]),
-//! written as frames and analysed; with the default site forces the network is random site
-//! percolation, whose exact exponents are printed beside the measured ones. With `--mission`,
-//! the mission end to end ([`super::mission`]).
+//! By default the mission end to end ([`super::mission`]): simulate, photograph, read back,
+//! analyse both routes. With `--lattice`, ensembles of triangular-lattice packings of several
+//! sizes ([`crate::synthetic`]), written as frames and analysed; with the default site forces the
+//! network is random site percolation, whose exact exponents are printed beside the measured ones.
 
 use super::analyze::{self, AnalyzeArgs};
 use super::output::OutputDir;
@@ -18,23 +18,22 @@ use std::path::PathBuf;
 /// Arguments of `photonet demo`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Report directory: frames/ (the generated packings) and analysis/ (the report and
-    /// figures); with --mission index.html and the truth/, images/ and subdomain analyses.
+    /// Report directory: index.html with the truth/, images/ and subdomain analyses; with
+    /// --lattice frames/ (the generated packings) and analysis/ (the report and figures).
     #[arg(long, default_value = "report")]
     pub out: PathBuf,
-    /// Run the mission instead: simulate the reference system, photograph each packing, read
-    /// the pictures back with the fitted contact forces and analyse both routes (about 17 min on
-    /// two cores at the default sizes).
+    /// Analyse generated triangular-lattice packings instead of the mission (seconds; with
+    /// --forces site a known percolation answer).
     #[arg(long)]
-    pub mission: bool,
-    /// Lattice sides in particles (default 24,48,96,192), or with --mission wall lengths L
-    /// (default 12,16,24,32); one system size each.
+    pub lattice: bool,
+    /// Wall lengths L of the simulated sizes (default 12,16,24), or with --lattice lattice sides
+    /// in particles (default 24,48,96,192); one system size each.
     #[arg(long, value_delimiter = ',')]
     pub sizes: Option<Vec<usize>>,
-    /// Realizations per size (default 40, or 8 with --mission).
+    /// Realizations per size (default 5, or 40 with --lattice).
     #[arg(long)]
     pub realizations: Option<usize>,
-    /// Without --mission: how particle forces are drawn: site (independent, a known percolation
+    /// With --lattice: how particle forces are drawn: site (independent, a known percolation
     /// answer) or contact (sums of independent contact forces, spatially correlated).
     #[arg(long, value_enum, default_value_t = ForceModel::Site)]
     pub forces: ForceModel,
@@ -53,22 +52,22 @@ fn analyze_args(frames: PathBuf, out: PathBuf, rho: Option<f64>) -> AnalyzeArgs 
 
 /// Generates the ensemble and analyses it.
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
-    let default_sizes = if args.mission {
-        vec![12, 16, 24, 32]
-    } else {
+    let default_sizes = if args.lattice {
         vec![24, 48, 96, 192]
+    } else {
+        vec![12, 16, 24]
     };
     let sizes = args.sizes.clone().unwrap_or(default_sizes);
     let realizations = args
         .realizations
-        .unwrap_or(if args.mission { 8 } else { 40 });
+        .unwrap_or(if args.lattice { 40 } else { 5 });
     if sizes.iter().any(|&n| n < 4) || sizes.is_empty() {
         bail!("--sizes takes sides of at least 4, got {sizes:?}");
     }
     if realizations == 0 {
         bail!("--realizations must be at least 1");
     }
-    if args.mission {
+    if !args.lattice {
         return super::mission::run(&args.out, &sizes, realizations, args.seed);
     }
     // Every frame is read back at once by the analysis: about 512 bytes per disk.

@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Pixels per mean diameter of the demo's pictures.
-pub const PX_PER_D: f64 = 30.0;
+pub const PX_PER_D: f64 = 24.0;
 /// Fringes at the centre of a disk carrying the mean force as a diametral pair.
 pub const FRINGES: f64 = 1.5;
 /// The packing fraction the ensemble is compressed to (and relaxed at).
@@ -63,6 +63,8 @@ pub fn run(out: &Path, sizes: &[usize], realizations: usize, seed: u64) -> anyho
         out: runs.clone(),
         ..SimulateArgs::with_defaults(SystemName::Reference)?
     })?;
+    let elapsed = || format!("{:.0} s", start.elapsed().as_secs_f64());
+    println!("      simulated ({})", elapsed());
     let truths = analyze::find_frames(std::slice::from_ref(&runs))?;
     println!(
         "[2/5] photographing {} packings ({PX_PER_D} px per diameter, {FRINGES} fringes at the mean \
@@ -82,7 +84,7 @@ pub fn run(out: &Path, sizes: &[usize], realizations: usize, seed: u64) -> anyho
         .collect::<anyhow::Result<_>>()?;
     bar.finish_and_clear();
     let (found, true_disks) = counts.iter().fold((0, 0), |(a, b), (f, t)| (a + f, b + t));
-    println!("      {found} of {true_disks} disks found");
+    println!("      {found} of {true_disks} disks found ({})", elapsed());
     let largest = format!("L{}", sizes.iter().max().copied().unwrap_or(0));
     let analyse = |frames: PathBuf, out: &str, parts: bool| -> anyhow::Result<Report> {
         let mut args = AnalyzeArgs::with_defaults(frames, root.join(out));
@@ -95,6 +97,7 @@ pub fn run(out: &Path, sizes: &[usize], realizations: usize, seed: u64) -> anyho
     let truth = analyse(runs.clone(), "truth", false)?;
     println!("[4/5] analysing the image frames by size");
     let imaged = analyse(images.clone(), "images", false)?;
+    println!("      analysed ({})", elapsed());
     println!("[5/5] cutting the largest size ({largest}) into {PARTS:?} parts, both routes");
     let truth_parts = analyse(runs.join(&largest), "truth-subdomains", true)?;
     let image_parts = analyse(images.join(&largest), "images-subdomains", true)?;

@@ -44,8 +44,8 @@ pub enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// The image pipeline against rendered packings with known truth: detection, G², contacts.
     Validate(validate::ValidateArgs),
-    /// Built-in default run: generated packings with a known answer, analysed (or --mission:
-    /// simulate, photograph, read the pictures back and analyse both).
+    /// The mission on a built-in default: simulate, photograph, read the pictures back and
+    /// analyse both routes (--lattice: generated packings with a known answer).
     Demo(demo::DemoArgs),
     /// The paper reproduced: the four systems at the paper's packing fractions, simulated,
     /// analysed by size and cut into parts, tabulated (Tables I–II) and drawn.
