@@ -1,5 +1,8 @@
 //! `photonet validate`: the image pipeline against rendered packings with known truth.
 
+use super::analyze::fmt;
+use super::progress;
+use crate::validation::ensemble::{self, EnsembleCase, EnsembleMetrics, EnsembleTargets, Look};
 use crate::validation::{self as validate, Case, Metrics};
 use anyhow::Context;
 use clap::Args;
@@ -23,9 +26,30 @@ pub struct ValidateArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Fringes at the centre of a disk carrying the packing's mean force as a diametral pair
-    /// (the material's fringe value; more fringes saturate G² sooner at low resolution).
-    #[arg(long, default_value_t = 0.5)]
-    pub fringes: f64,
+    /// (the material's fringe value; more fringes saturate G² sooner at low resolution); one
+    /// case per value (default 0.5, or 1.5 with --ensemble).
+    #[arg(long, value_delimiter = ',')]
+    pub fringes: Vec<f64>,
+    /// Compare what the analysis sees instead (S_max and f_p per size, φ, D_f), truth against
+    /// the image route with fitted forces and with G² alone, on an ensemble of packings of
+    /// --sizes × --realizations; targets with the fitted forces at ≥ 40 px/d and ≤ 2 fringes.
+    #[arg(long)]
+    pub ensemble: bool,
+    /// With --ensemble: the wall lengths L of the sizes.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "12,16,24",
+        requires = "ensemble"
+    )]
+    pub sizes: Vec<usize>,
+    /// With --ensemble: realizations per size.
+    #[arg(long, default_value_t = 4, requires = "ensemble")]
+    pub realizations: usize,
+    /// With --ensemble: deliver each packing as one colour picture, disks in its red channel and
+    /// fringes in its green one.
+    #[arg(long, requires = "ensemble")]
+    pub rgb: bool,
     /// Packing fraction of the rendered packings (the frictional disks jam at 0.789).
     #[arg(long, default_value_t = validate::RHO)]
     pub rho: f64,
@@ -43,8 +67,13 @@ pub struct ValidateArgs {
 
 /// Runs every case and prints the report; fails when a case misses a target.
 pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
-    if !(args.fringes > 0.0 && args.fringes.is_finite()) {
-        anyhow::bail!("--fringes {}: must be > 0", args.fringes);
+    let fringes = if args.fringes.is_empty() {
+        vec![if args.ensemble { 1.5 } else { 0.5 }]
+    } else {
+        args.fringes.clone()
+    };
+    if let Some(f) = fringes.iter().find(|f| !(**f > 0.0 && f.is_finite())) {
+        anyhow::bail!("--fringes {f}: must be > 0");
     }
     if let Some(m) = args.margin_px {
         if !(m >= 0.0 && m.is_finite()) {
@@ -55,14 +84,17 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         .size_ratio
         .iter()
         .flat_map(|&q| {
-            args.px_per_d.iter().map(move |&s| Case {
-                px_per_d: s,
-                size_ratio: q,
-                l: args.l,
-                seed: args.seed,
-                fringes: args.fringes,
-                margin_px: args.margin_px,
-                rho: args.rho,
+            let fringes = &fringes;
+            args.px_per_d.iter().flat_map(move |&s| {
+                fringes.iter().map(move |&n| Case {
+                    px_per_d: s,
+                    size_ratio: q,
+                    l: args.l,
+                    seed: args.seed,
+                    fringes: n,
+                    margin_px: args.margin_px,
+                    rho: args.rho,
+                })
             })
         })
         .collect();
@@ -74,6 +106,9 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     photonet_sim::memory::check(|| format!("{} validation cases", cases.len()), needed)?;
     if cases.is_empty() {
         anyhow::bail!("no cases: give --px-per-d and --size-ratio values");
+    }
+    if args.ensemble {
+        return run_ensembles(args, &cases);
     }
     let results: Vec<Metrics> = cases
         .par_iter()
@@ -87,9 +122,10 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         })
         .collect::<anyhow::Result<_>>()?;
     println!(
-        "{:>5} {:>5} {:>6} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>11} {:>11}",
+        "{:>5} {:>5} {:>7} {:>6} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>11} {:>11}",
         "px/d",
         "q",
+        "fringes",
         "disks",
         "recall",
         "precision",
@@ -107,9 +143,10 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     let mut failed = 0;
     for m in &results {
         println!(
-            "{:>5} {:>5} {:>6} {:>8.4} {:>9.4} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>7.3} {:>7.3} {:>7.3} {:>5.2}/{:<5.2} {:>5.1}/{:<5.1}",
+            "{:>5} {:>5} {:>7} {:>6} {:>8.4} {:>9.4} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>7.3} {:>7.3} {:>7.3} {:>5.2}/{:<5.2} {:>5.1}/{:<5.1}",
             m.case.px_per_d,
             m.case.size_ratio,
+            m.case.fringes,
             m.true_disks,
             m.recall,
             m.precision,
@@ -141,5 +178,112 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         anyhow::bail!("{failed} of {} cases miss a target", results.len());
     }
     println!("all {} cases meet every target", results.len());
+    Ok(())
+}
+
+/// `--ensemble`: every case's three routes, their agreement with the truth, and the verdict.
+fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
+    if args.sizes.len() < 2 || args.sizes.iter().any(|&l| l < 4) {
+        anyhow::bail!(
+            "--sizes takes two wall lengths or more, each at least 4, got {:?}",
+            args.sizes
+        );
+    }
+    if !(1..=1000).contains(&args.realizations) {
+        anyhow::bail!("--realizations {}: must be 1 to 1000", args.realizations);
+    }
+    let pictures = if args.rgb {
+        Look::Rgb
+    } else {
+        Look::TwoPictures
+    };
+    let packings = cases.len() * args.sizes.len() * args.realizations;
+    let bar = progress::bar(packings, "packings");
+    let mut results: Vec<EnsembleMetrics> = Vec::new();
+    for case in cases {
+        let ensemble_case = EnsembleCase {
+            look: *case,
+            pictures,
+            sizes: args.sizes.clone(),
+            realizations: args.realizations,
+        };
+        let m = ensemble::run_ensemble(&ensemble_case, &|| bar.inc(1)).with_context(|| {
+            format!(
+                "case {} px/d, size ratio {}, {} fringes",
+                case.px_per_d, case.size_ratio, case.fringes
+            )
+        })?;
+        results.push(m);
+    }
+    bar.finish_and_clear();
+    let mut failed = 0;
+    let list = |v: &[f64], digits: usize| {
+        v.iter()
+            .map(|x| format!("{x:.digits$}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let list_opt = |v: &[Option<f64>]| v.iter().map(|x| fmt(*x, 2)).collect::<Vec<_>>().join(" ");
+    for m in &results {
+        let c = &m.case.look;
+        println!(
+            "px/d {} q {} fringes {} ({:?}): L = {:?} × {} realizations, {} of {} disks found",
+            c.px_per_d,
+            c.size_ratio,
+            c.fringes,
+            m.case.pictures,
+            m.case.sizes,
+            m.case.realizations,
+            m.found_disks,
+            m.true_disks
+        );
+        println!(
+            "  {:>8} {:>22} {:>22} {:>7} {:>7}   {}",
+            "route", "S_max per size", "f_p per size", "φ", "D_f", "against the truth"
+        );
+        for (name, route, agreement) in [
+            ("truth", &m.truth, None),
+            ("fitted", &m.fitted, Some(&m.fitted_agreement)),
+            ("G²", &m.g2, Some(&m.g2_agreement)),
+        ] {
+            let against = agreement.map_or(String::new(), |a| {
+                format!(
+                    "f_p {:.3}, S_max {:.0}%, φ {:.3}, D_f {:.3}",
+                    a.f_p,
+                    100.0 * a.s_max,
+                    a.phi,
+                    a.d_f
+                )
+            });
+            println!(
+                "  {:>8} {:>22} {:>22} {:>7} {:>7}   {against}",
+                name,
+                list(&route.s_max, 1),
+                list_opt(&route.f_p),
+                fmt(route.phi, 3),
+                fmt(route.d_f, 3),
+            );
+        }
+        if EnsembleTargets::apply(c) {
+            let miss = m.fitted_agreement.misses();
+            if miss.is_empty() {
+                println!("  the fitted forces meet every target");
+            } else {
+                failed += 1;
+                println!("  misses: {}", miss.join(", "));
+            }
+        } else {
+            println!("  (no targets below 40 px/d or above 2 fringes)");
+        }
+    }
+    if let Some(path) = &args.out {
+        let json = serde_json::to_string_pretty(&results)?;
+        photonet_sim::output::write_file(path, json.as_bytes())?;
+        println!("wrote {}", path.display());
+    }
+    if failed > 0 {
+        anyhow::bail!("{failed} of {} cases miss a target", results.len());
+    }
+    println!("{} cases compared", results.len());
     Ok(())
 }

@@ -8,6 +8,8 @@
 //! A detected disk matches the true disk nearest to it when their centres are closer than half
 //! the true radius; each true disk is matched at most once.
 
+pub mod ensemble;
+
 use crate::analysis::network::{Network, SideRule, SpanRule};
 use crate::analysis::sweep::{self, Levels};
 use crate::detect::contacts::{self, ContactRule};

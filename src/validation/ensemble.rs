@@ -1,0 +1,301 @@
+//! Does the image route give the truth's statistics? An ensemble of packings of several sizes is
+//! rendered, read back by the pipeline, and analysed three ways on the same packings: with the
+//! true forces, with the forces fitted to each disk's fringes (the pipeline's force where the
+//! optics are known), and with G² alone. What the paper's analysis sees — S_max and f_p per size,
+//! φ and D_f — is compared route against truth.
+
+use super::{camera, packing, quantize, settings, Case, ValidationError};
+use crate::analysis::network::Network;
+use crate::analysis::{self, AnalysisOptions, Report, SizeGroup};
+use crate::frame::Frame;
+use crate::picture::{self, Channel, GreyImage};
+use crate::pipeline;
+use crate::stress::StressSettings;
+use photonet_sim::protocol::realization_seed;
+use photonet_sim::render::camera as render;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// How the two pictures reach the pipeline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Look {
+    /// Two grey pictures: bright field for the disks, polarized for the fringes.
+    TwoPictures,
+    /// One colour picture, the bright field in its red channel and the fringes in its green one
+    /// (8 bits, as a colour camera writes it), split again by the pipeline's channel reader.
+    Rgb,
+}
+
+/// An ensemble case: the look of the pictures and the ensemble.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EnsembleCase {
+    /// Resolution, fringes, size ratio, seed and packing fraction (its `l` is unused).
+    pub look: Case,
+    /// How the pictures are delivered.
+    pub pictures: Look,
+    /// Wall lengths L of the sizes.
+    pub sizes: Vec<usize>,
+    /// Realizations per size.
+    pub realizations: usize,
+}
+
+/// What the analysis sees of one route.
+#[derive(Clone, Debug, Serialize)]
+pub struct RouteSummary {
+    /// S_max per size, smallest first.
+    pub s_max: Vec<f64>,
+    /// f_p per size.
+    pub f_p: Vec<Option<f64>>,
+    /// φ.
+    pub phi: Option<f64>,
+    /// D_f of the largest size.
+    pub d_f: Option<f64>,
+}
+
+impl RouteSummary {
+    fn of(report: &Report) -> RouteSummary {
+        RouteSummary {
+            s_max: report.sizes.iter().map(|s| s.curves.s_max).collect(),
+            f_p: report.sizes.iter().map(|s| s.curves.f_p).collect(),
+            phi: report.phi.map(|p| p.phi),
+            d_f: report.fractal.as_ref().map(|f| f.summary.mean),
+        }
+    }
+}
+
+/// A route's differences from the truth.
+#[derive(Clone, Debug, Serialize)]
+pub struct Agreement {
+    /// Largest |f_p − f_p(truth)| over sizes (infinite when one side has no f_p).
+    pub f_p: f64,
+    /// Largest |S_max / S_max(truth) − 1| over sizes.
+    pub s_max: f64,
+    /// |φ − φ(truth)|.
+    pub phi: f64,
+    /// |D_f − D_f(truth)|.
+    pub d_f: f64,
+}
+
+impl Agreement {
+    fn between(route: &RouteSummary, truth: &RouteSummary) -> Agreement {
+        let diff = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => (a - b).abs(),
+            _ => f64::INFINITY,
+        };
+        Agreement {
+            f_p: route
+                .f_p
+                .iter()
+                .zip(&truth.f_p)
+                .map(|(a, b)| diff(*a, *b))
+                .fold(0.0, f64::max),
+            s_max: route
+                .s_max
+                .iter()
+                .zip(&truth.s_max)
+                .map(|(a, b)| (a / b - 1.0).abs())
+                .fold(0.0, f64::max),
+            phi: diff(route.phi, truth.phi),
+            d_f: diff(route.d_f, truth.d_f),
+        }
+    }
+
+    /// The targets it misses (empty: all met).
+    pub fn misses(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (ok, what) in [
+            (
+                self.f_p <= EnsembleTargets::F_P,
+                format!("f_p off by {:.3}", self.f_p),
+            ),
+            (
+                self.s_max <= EnsembleTargets::S_MAX,
+                format!("S_max off by {:.0}%", 100.0 * self.s_max),
+            ),
+            (
+                self.phi <= EnsembleTargets::PHI,
+                format!("φ off by {:.3}", self.phi),
+            ),
+            (
+                self.d_f <= EnsembleTargets::D_F,
+                format!("D_f off by {:.3}", self.d_f),
+            ),
+        ] {
+            if !ok {
+                out.push(what);
+            }
+        }
+        out
+    }
+}
+
+/// The image route's targets against the truth, with the fitted forces at 40 px per diameter
+/// or more and at most 2 fringes at the mean force.
+pub struct EnsembleTargets;
+
+impl EnsembleTargets {
+    /// |Δf_p| per size.
+    pub const F_P: f64 = 0.03;
+    /// |ΔS_max| / S_max per size.
+    pub const S_MAX: f64 = 0.10;
+    /// |Δφ|.
+    pub const PHI: f64 = 0.05;
+    /// |ΔD_f|.
+    pub const D_F: f64 = 0.03;
+
+    /// Whether a case's look is one the targets hold for.
+    pub fn apply(case: &Case) -> bool {
+        case.px_per_d >= 40.0 && case.fringes <= 2.0
+    }
+}
+
+/// The three routes of one ensemble and how they agree.
+#[derive(Clone, Debug, Serialize)]
+pub struct EnsembleMetrics {
+    /// The case.
+    pub case: EnsembleCase,
+    /// True disks over the ensemble.
+    pub true_disks: usize,
+    /// Disks the pipeline found.
+    pub found_disks: usize,
+    /// The true forces.
+    pub truth: RouteSummary,
+    /// The fitted forces.
+    pub fitted: RouteSummary,
+    /// G² alone.
+    pub g2: RouteSummary,
+    /// Fitted against truth.
+    pub fitted_agreement: Agreement,
+    /// G² against truth.
+    pub g2_agreement: Agreement,
+}
+
+/// The three frames of one packing: truth, fitted forces, G².
+struct Triple {
+    l: usize,
+    truth: Frame,
+    fitted: Frame,
+    g2: Frame,
+}
+
+/// Renders `truth` at the case's look and reads it back twice.
+fn read_back(
+    truth: Frame,
+    l: usize,
+    case: &EnsembleCase,
+    seed: u64,
+) -> Result<Triple, ValidationError> {
+    let cam = camera(&case.look, &truth)?;
+    let r = render::render(&truth, &cam, seed);
+    let (bright, polar) = match case.pictures {
+        Look::TwoPictures => (
+            quantize(r.bright, r.width, r.height, cam.bits),
+            quantize(r.polar, r.width, r.height, cam.bits),
+        ),
+        Look::Rgb => split_rgb(&r.bright, &r.polar, r.width, r.height),
+    };
+    let with_optics = settings(&case.look, None, Some(cam.pixel_optics()));
+    let analysed = pipeline::analyse(&bright, &polar, true, &with_optics, |_| Default::default())?;
+    let g2_only = StressSettings {
+        optics: None,
+        ..with_optics.stress.clone()
+    };
+    let g2 = pipeline::measure(analysed.found.clone(), &polar, &g2_only, Default::default());
+    Ok(Triple {
+        l,
+        truth: r.truth,
+        fitted: analysed.frame,
+        g2: g2.frame,
+    })
+}
+
+/// The two renderings packed into one 8-bit RGB picture (bright in red, polarized in green,
+/// blue empty) and split again by [`picture::channel`], as `detect --channel red
+/// --stress-channel green` reads a colour photograph.
+fn split_rgb(bright: &[f32], polar: &[f32], width: usize, height: usize) -> (GreyImage, GreyImage) {
+    let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    let pixels: Vec<u8> = bright
+        .iter()
+        .zip(polar)
+        .flat_map(|(&b, &p)| [byte(b), byte(p), 0])
+        .collect();
+    let rgb = image::RgbImage::from_raw(width as u32, height as u32, pixels)
+        .expect("the buffer holds width × height pixels");
+    let picture = image::DynamicImage::ImageRgb8(rgb);
+    (
+        picture::channel(&picture, Channel::Red),
+        picture::channel(&picture, Channel::Green),
+    )
+}
+
+/// Analyses one route's frames by size.
+fn analyse_route(
+    frames: &[(usize, &Frame)],
+    sizes: &[usize],
+    options: &AnalysisOptions,
+) -> Result<Report, ValidationError> {
+    let mut groups = Vec::new();
+    for &l in sizes {
+        let systems = frames
+            .iter()
+            .filter(|(fl, _)| *fl == l)
+            .map(|(_, f)| Network::from_frame(f, options.sides))
+            .collect::<Result<Vec<_>, _>>()?;
+        groups.push(SizeGroup {
+            label: format!("L{l}"),
+            systems,
+        });
+    }
+    Ok(analysis::analyze(groups, options, &|| {})?)
+}
+
+/// Runs an ensemble case; `tick` is called once per packing read back.
+pub fn run_ensemble(
+    case: &EnsembleCase,
+    tick: &(dyn Fn() + Sync),
+) -> Result<EnsembleMetrics, ValidationError> {
+    if case.sizes.len() < 2 || case.realizations < 1 {
+        return Err(ValidationError::Empty(
+            "an ensemble needs two sizes or more and one realization or more",
+        ));
+    }
+    let jobs: Vec<(usize, usize)> = case
+        .sizes
+        .iter()
+        .flat_map(|&l| (0..case.realizations).map(move |r| (l, r)))
+        .collect();
+    let look = &case.look;
+    let triples: Vec<Triple> = jobs
+        .par_iter()
+        .map(|&(l, r)| {
+            let seed = realization_seed(look.seed, l as u64, r as u64);
+            let truth = packing(look.size_ratio, l, look.rho, seed)?;
+            let t = read_back(truth, l, case, seed ^ 0x5eed);
+            tick();
+            t
+        })
+        .collect::<Result<_, _>>()?;
+    let options = AnalysisOptions::default();
+    let route = |pick: fn(&Triple) -> &Frame| -> Result<RouteSummary, ValidationError> {
+        let frames: Vec<(usize, &Frame)> = triples.iter().map(|t| (t.l, pick(t))).collect();
+        Ok(RouteSummary::of(&analyse_route(
+            &frames,
+            &case.sizes,
+            &options,
+        )?))
+    };
+    let truth = route(|t| &t.truth)?;
+    let fitted = route(|t| &t.fitted)?;
+    let g2 = route(|t| &t.g2)?;
+    Ok(EnsembleMetrics {
+        case: case.clone(),
+        true_disks: triples.iter().map(|t| t.truth.particles.len()).sum(),
+        found_disks: triples.iter().map(|t| t.fitted.particles.len()).sum(),
+        fitted_agreement: Agreement::between(&fitted, &truth),
+        g2_agreement: Agreement::between(&g2, &truth),
+        truth,
+        fitted,
+        g2,
+    })
+}
