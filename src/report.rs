@@ -26,6 +26,7 @@ pub fn summary(report: &Report, inputs: Value) -> Value {
                 "pressure": s.pressure.map(|p| p.mean),
                 "pressure_se": s.pressure.and_then(|p| p.se),
                 "sides_from_walls": s.sides_from_walls,
+                "corner_share": s.corner_share.map(|c| c.mean),
             })
         })
         .collect();

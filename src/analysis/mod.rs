@@ -9,6 +9,7 @@
 pub mod bootstrap;
 pub mod boxcount;
 pub mod collapse;
+pub mod corners;
 pub mod ensemble;
 pub mod finite_size;
 pub mod fisher;
@@ -149,6 +150,8 @@ pub struct SizeResult {
     pub ns_spanning: BTreeMap<u32, u64>,
     /// Wall pressure over the systems that have walls.
     pub pressure: Option<MeanSe>,
+    /// The corner disks' share of the wall force ([`corners`]), over the systems with walls.
+    pub corner_share: Option<MeanSe>,
     /// How many of the systems found some of their sides from wall contacts.
     pub sides_from_walls: usize,
 }
@@ -293,6 +296,13 @@ pub fn analyze(
             ns,
             ns_spanning,
             pressure: MeanSe::of(&pressures),
+            corner_share: MeanSe::of(
+                &group
+                    .systems
+                    .iter()
+                    .filter_map(|s| s.corner_share)
+                    .collect::<Vec<_>>(),
+            ),
             sides_from_walls: group.systems.iter().filter(|s| s.sides_from_walls).count(),
         });
         all_sweeps.push(sweeps);

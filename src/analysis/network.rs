@@ -122,6 +122,9 @@ pub struct Network {
     pub wall_pressure: Option<f64>,
     /// Whether some of `sides` came from wall contacts rather than the tolerance.
     pub sides_from_walls: bool,
+    /// The share of the wall force carried by disks pressed into a corner
+    /// ([`super::corners::corner_share`]), when the frame has `walls.csv`.
+    pub corner_share: Option<f64>,
 }
 
 impl Network {
@@ -193,6 +196,7 @@ impl Network {
             neighbours,
             wall_pressure: None,
             sides_from_walls: false,
+            corner_share: None,
         })
     }
 
@@ -227,6 +231,7 @@ impl Network {
         if let Some(flags) = rule.wall_flags(frame) {
             net.take_wall_sides(&flags, side::LEFT | side::RIGHT | side::BOTTOM | side::TOP);
         }
+        net.corner_share = super::corners::corner_share(frame);
         net.wall_pressure = frame.walls.as_ref().map(|w| {
             let d = frame.meta.domain;
             w.normal.iter().sum::<f64>() / (2.0 * (d.width() + d.height()))

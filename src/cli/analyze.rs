@@ -5,7 +5,7 @@ use super::progress;
 use crate::analysis::collapse::CollapseParams;
 use crate::analysis::network::{Network, SideRule, SpanRule};
 use crate::analysis::sweep::Levels;
-use crate::analysis::{self, subdomain, AnalysisOptions, Report, SizeGroup};
+use crate::analysis::{self, corners, subdomain, AnalysisOptions, Report, SizeGroup};
 use crate::frame::{files, Frame};
 use anyhow::{bail, Context};
 use clap::Args;
@@ -46,6 +46,10 @@ pub struct AnalyzeArgs {
     /// default a particle touches a wall's side when it presses on that wall.
     #[arg(long)]
     pub ignore_walls: bool,
+    /// Leave out the disks pressed by two perpendicular walls at once (pinched where two wall
+    /// rows cross at a corner), with their contacts, to measure what the corners do.
+    #[arg(long)]
+    pub drop_corners: bool,
     /// Number of force thresholds F̄ (dimensionless, units of the mean force).
     #[arg(long, default_value_t = defaults().levels.count)]
     pub levels: usize,
@@ -82,6 +86,7 @@ impl AnalyzeArgs {
             span: d.span,
             side_tol: d.sides.tol,
             ignore_walls: !d.sides.walls,
+            drop_corners: false,
             levels: d.levels.count,
             f_max: d.levels.max,
             window_fraction: d.collapse.window_fraction,
@@ -318,6 +323,11 @@ pub fn run_quiet(args: &AnalyzeArgs) -> anyhow::Result<(Report, PathBuf, Vec<Str
         }
         (paths, frames) = (kept_paths, kept_frames);
     }
+    if args.drop_corners {
+        for frame in &mut frames {
+            *frame = corners::without(frame, &corners::corner_disks(frame));
+        }
+    }
     check_one_rho(&frames, &paths)?;
     check_one_system(&frames, &paths, args.subdomains.is_empty())?;
     let groups = groups(&frames, &paths, args, &options)?;
@@ -331,6 +341,7 @@ pub fn run_quiet(args: &AnalyzeArgs) -> anyhow::Result<(Report, PathBuf, Vec<Str
         "roots": args.frames.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
         "subdomains": args.subdomains,
         "full_domain": args.subdomains.is_empty() || !args.no_full,
+        "corner_disks_dropped": args.drop_corners,
     });
     crate::report::write(&report, inputs, out.path())
         .with_context(|| format!("cannot write the report in {}", out.path().display()))?;
