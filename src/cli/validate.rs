@@ -238,8 +238,8 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
             m.true_disks
         );
         println!(
-            "  {:>8} {:>22} {:>22} {:>7} {:>7}   {}",
-            "route", "S_max per size", "f_p per size", "φ", "D_f", "against the truth"
+            "  {:>8} {:>22} {:>22} {:>7} {:>7}   against the truth",
+            "route", "S_max per size", "f_p per size", "φ", "D_f"
         );
         for (name, route, agreement) in [
             ("truth", &m.truth, None),
