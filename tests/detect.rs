@@ -571,3 +571,72 @@ fn each_bad_picture_is_reported_and_the_rest_of_the_batch_is_processed() {
         .collect();
     assert_eq!(leftovers, vec![std::ffi::OsString::from("good")]);
 }
+
+/// What the analysis sees, image route against truth on one small seeded ensemble per look
+/// (L = 6, 8, two realizations each, 30 px per diameter, one fringe at the mean force): every
+/// disk found; with the fitted forces f_p within 0.12 and S_max within 30% of the truth at each
+/// size, closer in f_p than G² alone; and one colour picture (disks in red, fringes in green)
+/// giving exactly what the two grey pictures give. The targets (f_p 0.03, S_max 10%, φ
+/// 0.05, D_f 0.03) need 40 px/d and larger ensembles: `photonet validate --ensemble`.
+#[test]
+fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb() {
+    use photonet::validation::ensemble::{self, EnsembleCase, Look};
+    let run = |size_ratio: f64, pictures: Look| {
+        let look = Case {
+            px_per_d: 30.0,
+            size_ratio,
+            l: 0,
+            seed: 1,
+            fringes: 1.0,
+            margin_px: None,
+            rho: validate::RHO,
+        };
+        let case = EnsembleCase {
+            look,
+            pictures,
+            sizes: vec![6, 8],
+            realizations: 2,
+        };
+        ensemble::run_ensemble(&case, &|| {}).unwrap()
+    };
+    for (q, m) in [
+        (1.0, run(1.0, Look::TwoPictures)),
+        (1.4, run(1.4, Look::Rgb)),
+    ] {
+        assert_eq!(m.found_disks, m.true_disks, "q = {q}");
+        let fitted = &m.fitted_agreement;
+        assert!(
+            fitted.f_p <= 0.12,
+            "q = {q}: fitted f_p off by {}",
+            fitted.f_p
+        );
+        assert!(
+            fitted.s_max <= 0.30,
+            "q = {q}: fitted S_max off by {}",
+            fitted.s_max
+        );
+        let mean_fp_error = |route: &ensemble::RouteSummary| {
+            route
+                .f_p
+                .iter()
+                .zip(&m.truth.f_p)
+                .map(|(a, b)| (a.unwrap() - b.unwrap()).abs())
+                .sum::<f64>()
+        };
+        assert!(
+            mean_fp_error(&m.fitted) < mean_fp_error(&m.g2),
+            "q = {q}: the fitted forces place f_p better than G²: {:?} {:?} {:?}",
+            m.truth.f_p,
+            m.fitted.f_p,
+            m.g2.f_p
+        );
+        if q > 1.0 {
+            let grey = run(1.4, Look::TwoPictures);
+            assert_eq!(
+                grey.fitted.s_max, m.fitted.s_max,
+                "RGB and grey pictures agree"
+            );
+            assert_eq!(grey.fitted.f_p, m.fitted.f_p);
+        }
+    }
+}
