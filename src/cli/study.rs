@@ -90,7 +90,8 @@ pub struct StudyArgs {
     #[arg(long, value_enum, value_delimiter = ',')]
     pub systems: Vec<SystemName>,
     /// Results: OUT/<system>/rho<ρ>/ (the analyze format), OUT/<system>/subdomains/rho<ρ>/,
-    /// OUT/<system>/table.csv and figures, OUT/tables.md (default results/<profile>).
+    /// OUT/<system>/table.csv (and batches/table-r<realizations>.csv) and figures, OUT/tables.md
+    /// (default results/<profile>).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Frames and checkpoints: RUNS/<system>/L<L>/r<index>/rho<ρ>/ (default study-runs/<profile>).
@@ -330,6 +331,11 @@ fn analyse_system(
         rows.push(row);
     }
     study::write_csv(&rows, &dir.join("table.csv"))?;
+    // Each batch's table is kept: how the intervals narrow as realizations are added.
+    study::write_csv(
+        &rows,
+        &dir.join("batches").join(format!("table-r{realizations:03}.csv")),
+    )?;
     crate::plot::draw_study(system.label(), &rows, &dir)?;
     Ok(rows)
 }
