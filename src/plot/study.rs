@@ -1,7 +1,7 @@
 //! The study's figures across packing fractions: D_f and 1 + φ against ρ (the paper's Figs. 6
 //! and 9), and the wall pressure P(ρ).
 
-use super::{bounds, legend, Area, Drawn, PlotError, FONT};
+use super::{bounds, Area, Drawn, PlotError, FONT};
 use crate::study::Row;
 use plotters::prelude::*;
 use std::path::Path;
@@ -90,7 +90,13 @@ fn exponents(system: &str, rows: &[Row], area: &Area) -> Drawn {
         )?
         .label("1 + φ (bootstrap 95%)")
         .legend(move |(x, y)| Circle::new((x + 10, y), 4, red.filled()));
-    legend(&mut chart)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 14))
+        .draw()?;
     Ok(())
 }
 
