@@ -127,3 +127,26 @@ fn bad_options_are_refused_before_any_work() {
         assert!(stderr.contains(message), "{stderr}");
     }
 }
+
+/// A detection of a single disk has the domain drawn around it, exactly one diameter wide: its
+/// radius is half the domain's side up to rounding, and the frame reads back (it did not).
+#[test]
+fn a_frame_of_one_disk_in_the_domain_around_it_reads_back() {
+    use photonet::frame::{Domain, Frame, FrameMeta, Particles, Source, Units};
+    let (x, y, r) = (114.680235131751, 197.298119729382, 73.99823082285384);
+    let mut particles = Particles::default();
+    particles.push(0, x, y, r, 1.0);
+    let frame = Frame {
+        meta: FrameMeta::new(
+            Source::Image,
+            Units::Pixels,
+            Domain::around(std::iter::once([x, y, r])),
+        ),
+        particles,
+        contacts: Default::default(),
+        walls: None,
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    frame.write(&tmp.path().join("f")).unwrap();
+    assert_eq!(Frame::read(&tmp.path().join("f")).unwrap(), frame);
+}

@@ -1,8 +1,10 @@
 //! What the benchmarks (`photonet bench`) need besides our own code: timing, and the peers of
 //! `shared/bench` they are measured against — the Python cluster sweep ([`python`]) and the
-//! LAMMPS run of the same DEM system ([`lammps`]).
+//! LAMMPS run of the same DEM system ([`lammps`]); and the scoring of the image pipeline on real
+//! photographs against their references ([`photos`]).
 
 pub mod lammps;
+pub mod photos;
 pub mod python;
 
 use std::path::PathBuf;

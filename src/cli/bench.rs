@@ -41,6 +41,9 @@ pub enum Which {
     Render(RenderBench),
     /// The image pipeline (detection, refinement, G², contacts) on 1, 4 and 16 Mpx pictures.
     Detect(super::bench_detect::DetectBench),
+    /// The image pipeline on real photographs listed in DIR/cases.csv, scored against their
+    /// references (disks, contacts, G² and force ranks, time), with a floor not to fall below.
+    Photos(super::bench_photos::PhotosBench),
 }
 
 /// Arguments of `photonet bench render`.
@@ -102,6 +105,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         Which::Dem(d) => dem(d),
         Which::Render(r) => render(r),
         Which::Detect(d) => super::bench_detect::run(d),
+        Which::Photos(p) => super::bench_photos::run(p),
     }
 }
 

@@ -408,6 +408,31 @@ fn write_rejected(detection: &crate::detect::disks::Detection, path: &Path) -> a
     Ok(())
 }
 
+/// Runs `photonet detect` on its one picture (the first of `args.images`) into `args.out`,
+/// quietly; returns the frame's folder.
+pub fn run_one(args: &DetectArgs) -> anyhow::Result<PathBuf> {
+    let settings = args.settings()?;
+    let polar = PathBuf::from(args.images.first().context("no picture given")?);
+    let bright = args
+        .bright
+        .as_ref()
+        .map(|b| bright_path(&polar, b))
+        .filter(|b| b.is_file());
+    let inputs: Vec<PathBuf> = std::iter::once(polar.clone())
+        .chain(bright.clone())
+        .collect();
+    output::check_apart(&args.out, &inputs)?;
+    process(
+        &polar,
+        bright.as_deref(),
+        &args.out,
+        args,
+        &settings,
+        &inputs,
+    )?;
+    Ok(args.out.clone())
+}
+
 /// Runs `photonet detect`.
 pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
     let settings = args.settings()?;

@@ -4,6 +4,7 @@
 mod analyze;
 mod bench;
 mod bench_detect;
+mod bench_photos;
 mod calibrate;
 mod demo;
 mod detect;

@@ -334,7 +334,8 @@ fn analyse_system(
     // Each batch's table is kept: how the intervals narrow as realizations are added.
     study::write_csv(
         &rows,
-        &dir.join("batches").join(format!("table-r{realizations:03}.csv")),
+        &dir.join("batches")
+            .join(format!("table-r{realizations:03}.csv")),
     )?;
     crate::plot::draw_study(system.label(), &rows, &dir)?;
     Ok(rows)

@@ -122,8 +122,9 @@ fn push_optional(row: &Row, columns: &mut [(usize, Column)]) -> Result<(), Frame
     Ok(())
 }
 
-/// Reads `particles.csv`; every centre must lie in `domain` (up to a rounding error) and every
-/// radius be at most half the domain's shorter side.
+/// Reads `particles.csv`; every centre must lie in `domain` and every radius be at most half the
+/// domain's shorter side, both up to a rounding error (a domain drawn around one disk is exactly
+/// its diameter wide).
 fn read_particles(path: &Path, domain: &Domain) -> Result<Particles, FrameError> {
     let slack = 1e-9 * domain.width().max(domain.height());
     let r_max = 0.5 * domain.width().min(domain.height());
@@ -141,7 +142,7 @@ fn read_particles(path: &Path, domain: &Domain) -> Result<Particles, FrameError>
         if r <= 0.0 {
             return Err(row.error(cols[3], format!("radius {r} is not positive")));
         }
-        if r > r_max {
+        if r > r_max + slack {
             return Err(row.error(
                 cols[3],
                 format!("radius {r} is more than half the domain's shorter side ({r_max})"),

@@ -1,0 +1,423 @@
+//! Scoring the image pipeline on real photographs (`photonet bench photos`): a `cases.csv` lists
+//! each photo, the arguments a user would give `photonet detect`, and a reference (disk centres
+//! and radii, and for PeGS outputs its contacts, G² and fitted forces). A reference disk is found
+//! when a detected centre lies within 0.25 r of it and the radii agree within 20%.
+
+use crate::frame::Frame;
+use crate::stress::calibration::spearman;
+use serde::Deserialize;
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+
+/// Why a case or its reference cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum PhotoError {
+    /// A file could not be read.
+    #[error("{path}: {message}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+}
+
+fn read_error(path: &Path, message: impl ToString) -> PhotoError {
+    PhotoError::Read {
+        path: path.to_path_buf(),
+        message: message.to_string(),
+    }
+}
+
+/// One row of `cases.csv`.
+#[derive(Clone, Debug, Deserialize)]
+pub struct PhotoCase {
+    /// Short name.
+    pub name: String,
+    /// The photo, relative to the folder of `cases.csv`.
+    pub image: String,
+    /// The reference file, relative to the same folder (empty: none).
+    pub reference: String,
+    /// `centres` (x, y, r columns), `pegs` (PeGS particle and contact CSVs) or `none`.
+    pub reference_kind: String,
+    /// Column of x: a header name or a 0-based index.
+    pub x_col: String,
+    /// Column of y.
+    pub y_col: String,
+    /// Column of r.
+    pub r_col: String,
+    /// `photonet detect` arguments, separated by spaces.
+    pub args: String,
+}
+
+/// Reads `cases.csv`.
+pub fn read_cases(path: &Path) -> Result<Vec<PhotoCase>, PhotoError> {
+    let mut reader = csv::Reader::from_path(path).map_err(|e| read_error(path, e))?;
+    reader
+        .deserialize()
+        .enumerate()
+        .map(|(k, row)| row.map_err(|e| read_error(path, format!("row {}: {e}", k + 2))))
+        .collect()
+}
+
+/// A reference disk (pixels) with what else the reference knows of it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RefDisk {
+    /// Centre x.
+    pub x: f64,
+    /// Centre y.
+    pub y: f64,
+    /// Radius.
+    pub r: f64,
+    /// The reference's id (PeGS), for its contact list.
+    pub id: Option<i64>,
+    /// The reference's G² (PeGS `g2`).
+    pub g2: Option<f64>,
+    /// The reference's fitted force (PeGS `f`, in `_solved_` files).
+    pub force: Option<f64>,
+}
+
+/// A reference: disks and, for PeGS, contacts between reference disks (indices).
+#[derive(Clone, Debug, Default)]
+pub struct Reference {
+    /// Disks.
+    pub disks: Vec<RefDisk>,
+    /// Contacts (smaller index first), when the reference lists them.
+    pub contacts: Option<HashSet<(usize, usize)>>,
+}
+
+/// Splits a line of a comma, tab or space separated table.
+fn fields(line: &str) -> Vec<&str> {
+    line.split([',', '\t', ' '])
+        .map(str::trim)
+        .filter(|f| !f.is_empty())
+        .collect()
+}
+
+/// A table of numbers: its header (empty when the first line is numeric) and rows.
+fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), PhotoError> {
+    let text = std::fs::read_to_string(path).map_err(|e| read_error(path, e))?;
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty()).peekable();
+    let first = lines.peek().copied().unwrap_or_default();
+    let header: Vec<String> = if fields(first).iter().all(|f| f.parse::<f64>().is_ok()) {
+        Vec::new()
+    } else {
+        lines.next();
+        fields(first).iter().map(|s| s.to_string()).collect()
+    };
+    let rows = lines
+        .enumerate()
+        .map(|(k, line)| {
+            fields(line)
+                .iter()
+                .map(|f| {
+                    f.parse::<f64>().map_err(|_| {
+                        read_error(path, format!("line {}: `{f}` is not a number", k + 2))
+                    })
+                })
+                .collect::<Result<Vec<f64>, _>>()
+        })
+        .collect::<Result<_, _>>()?;
+    Ok((header, rows))
+}
+
+/// The index of column `spec` (a header name or a 0-based number).
+fn column(spec: &str, header: &[String], path: &Path) -> Result<usize, PhotoError> {
+    if let Ok(k) = spec.parse::<usize>() {
+        return Ok(k);
+    }
+    header
+        .iter()
+        .position(|h| h == spec)
+        .ok_or_else(|| read_error(path, format!("no column `{spec}`")))
+}
+
+/// Reads the reference of `case` (`None` for `none`).
+pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>, PhotoError> {
+    if case.reference_kind == "none" || case.reference.is_empty() {
+        return Ok(None);
+    }
+    let path = root.join(&case.reference);
+    let (header, rows) = read_table(&path)?;
+    let [x, y, r] =
+        [&case.x_col, &case.y_col, &case.r_col].map(|spec| column(spec, &header, &path));
+    let (x, y, r) = (x?, y?, r?);
+    let named = |name: &str| header.iter().position(|h| h == name);
+    let (id, g2, f) = (named("id"), named("g2"), named("f"));
+    let mut disks = Vec::with_capacity(rows.len());
+    for (k, row) in rows.iter().enumerate() {
+        let at = |c: usize| {
+            row.get(c)
+                .copied()
+                .ok_or_else(|| read_error(&path, format!("line {}: too few columns", k + 2)))
+        };
+        let optional = |c: Option<usize>| {
+            c.and_then(|c| row.get(c).copied())
+                .filter(|v| v.is_finite())
+        };
+        disks.push(RefDisk {
+            x: at(x)?,
+            y: at(y)?,
+            r: at(r)?,
+            id: optional(id).map(|v| v as i64),
+            g2: optional(g2),
+            force: optional(f).filter(|_| case.reference.contains("_solved_")),
+        });
+    }
+    let contacts = if case.reference_kind == "pegs" {
+        let contacts_path = path.with_file_name(
+            path.file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or_default()
+                .replace("_particles.csv", "_contacts.csv"),
+        );
+        Some(read_pegs_contacts(&contacts_path, &disks)?)
+    } else {
+        None
+    };
+    Ok(Some(Reference { disks, contacts }))
+}
+
+/// PeGS's neighbour list: `id, neighbour, …`, a negative neighbour being a wall.
+fn read_pegs_contacts(
+    path: &Path,
+    disks: &[RefDisk],
+) -> Result<HashSet<(usize, usize)>, PhotoError> {
+    let (header, rows) = read_table(path)?;
+    let (a, b) = (
+        column("id", &header, path)?,
+        column("neighbour", &header, path)?,
+    );
+    let by_id: HashMap<i64, usize> = disks
+        .iter()
+        .enumerate()
+        .filter_map(|(k, d)| Some((d.id?, k)))
+        .collect();
+    Ok(rows
+        .iter()
+        .filter_map(|row| {
+            let (i, j) = (*row.get(a)? as i64, *row.get(b)? as i64);
+            let (i, j) = (*by_id.get(&i)?, *by_id.get(&j)?);
+            (i != j).then_some((i.min(j), i.max(j)))
+        })
+        .collect())
+}
+
+/// How the detection of one photo compares with its reference.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PhotoScore {
+    /// Disks detected.
+    pub found: usize,
+    /// Reference disks.
+    pub reference: usize,
+    /// Matched pairs.
+    pub matched: usize,
+    /// matched / reference.
+    pub recall: f64,
+    /// matched / found.
+    pub precision: f64,
+    /// Centre RMS over the matches after removing their mean offset, pixels.
+    pub centre_rms_px: Option<f64>,
+    /// Contacts between matched disks: recall against the reference's.
+    pub contact_recall: Option<f64>,
+    /// And precision.
+    pub contact_precision: Option<f64>,
+    /// Spearman of our G² with the reference's, over matched disks.
+    pub g2_spearman: Option<f64>,
+    /// Spearman of our force with the reference's fitted force.
+    pub force_spearman: Option<f64>,
+}
+
+/// For each reference disk, the detected disk matching it: nearest centre within 0.25 r and
+/// radius within 20%, each detected disk used once (closest pairs first).
+pub fn match_reference(reference: &[RefDisk], frame: &Frame) -> Vec<Option<usize>> {
+    let p = &frame.particles;
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for (k, d) in reference.iter().enumerate() {
+        for m in 0..p.len() {
+            let dist = (p.x[m] - d.x).hypot(p.y[m] - d.y);
+            if dist <= 0.25 * d.r && (p.r[m] / d.r - 1.0).abs() <= 0.2 {
+                pairs.push((dist, k, m));
+            }
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut of_ref = vec![None; reference.len()];
+    let mut used = vec![false; p.len()];
+    for (_, k, m) in pairs {
+        if of_ref[k].is_none() && !used[m] {
+            of_ref[k] = Some(m);
+            used[m] = true;
+        }
+    }
+    of_ref
+}
+
+/// Scores `frame` (a detection, in pixels) against `reference`.
+pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
+    let matches = match_reference(&reference.disks, frame);
+    let p = &frame.particles;
+    let pairs: Vec<(usize, usize)> = matches
+        .iter()
+        .enumerate()
+        .filter_map(|(k, m)| Some((k, (*m)?)))
+        .collect();
+    let matched = pairs.len();
+    let ratio = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
+    let centre_rms_px = (matched > 0).then(|| {
+        let n = matched as f64;
+        let (mx, my) = pairs.iter().fold((0.0, 0.0), |(sx, sy), &(k, m)| {
+            let d = &reference.disks[k];
+            (sx + (p.x[m] - d.x) / n, sy + (p.y[m] - d.y) / n)
+        });
+        let sum: f64 = pairs
+            .iter()
+            .map(|&(k, m)| {
+                let d = &reference.disks[k];
+                (p.x[m] - d.x - mx).powi(2) + (p.y[m] - d.y - my).powi(2)
+            })
+            .sum();
+        (sum / n).sqrt()
+    });
+    let (mut contact_recall, mut contact_precision) = (None, None);
+    if let Some(true_contacts) = &reference.contacts {
+        let to_ref: HashMap<usize, usize> = pairs.iter().map(|&(k, m)| (m, k)).collect();
+        let ours: HashSet<(usize, usize)> = frame
+            .contacts
+            .i
+            .iter()
+            .zip(&frame.contacts.j)
+            .filter_map(|(i, j)| {
+                let (a, b) = (*to_ref.get(i)?, *to_ref.get(j)?);
+                Some((a.min(b), a.max(b)))
+            })
+            .collect();
+        let between: HashSet<&(usize, usize)> = true_contacts
+            .iter()
+            .filter(|(a, b)| matches[*a].is_some() && matches[*b].is_some())
+            .collect();
+        let hits = ours.iter().filter(|c| between.contains(c)).count();
+        contact_recall = (!between.is_empty()).then(|| ratio(hits, between.len()));
+        contact_precision = (!ours.is_empty()).then(|| ratio(hits, ours.len()));
+    }
+    let g2_column = p.extra.iter().find(|c| c.name == "g2");
+    let rank = |theirs: fn(&RefDisk) -> Option<f64>, ours: &[f64]| {
+        let (a, b): (Vec<f64>, Vec<f64>) = pairs
+            .iter()
+            .filter_map(|&(k, m)| Some((theirs(&reference.disks[k])?, ours[m])))
+            .unzip();
+        (a.len() >= 5).then(|| spearman(&a, &b))
+    };
+    PhotoScore {
+        found: p.len(),
+        reference: reference.disks.len(),
+        matched,
+        recall: ratio(matched, reference.disks.len()),
+        precision: ratio(matched, p.len()),
+        centre_rms_px,
+        contact_recall,
+        contact_precision,
+        g2_spearman: g2_column.and_then(|c| rank(|d| d.g2, &c.values)),
+        force_spearman: rank(|d| d.force, &p.force),
+    }
+}
+
+/// A floor: the least recall and precision each photo must keep.
+pub type Floor = HashMap<String, (f64, f64)>;
+
+/// Reads a floor file (`name,recall,precision`).
+pub fn read_floor(path: &Path) -> Result<Floor, PhotoError> {
+    let mut reader = csv::Reader::from_path(path).map_err(|e| read_error(path, e))?;
+    reader
+        .deserialize::<(String, f64, f64)>()
+        .enumerate()
+        .map(|(k, row)| {
+            row.map(|(name, r, p)| (name, (r, p)))
+                .map_err(|e| read_error(path, format!("row {}: {e}", k + 2)))
+        })
+        .collect()
+}
+
+/// What of the floor `score` falls below (empty: nothing).
+pub fn below_floor(name: &str, score: &PhotoScore, floor: &Floor) -> Vec<String> {
+    let Some(&(recall, precision)) = floor.get(name) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    // Figures are written with 3 decimals: compare at that precision.
+    if score.recall + 5e-4 < recall {
+        out.push(format!(
+            "{name}: recall {:.3} below the floor {recall:.3}",
+            score.recall
+        ));
+    }
+    if score.precision + 5e-4 < precision {
+        out.push(format!(
+            "{name}: precision {:.3} below the floor {precision:.3}",
+            score.precision
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::{Domain, FrameMeta, Particles, Source, Units};
+
+    fn frame(disks: &[(f64, f64, f64)]) -> Frame {
+        let mut p = Particles::default();
+        for (k, &(x, y, r)) in disks.iter().enumerate() {
+            p.push(k as u64, x, y, r, 1.0);
+        }
+        let domain = Domain {
+            x0: 0.0,
+            y0: 0.0,
+            x1: 1000.0,
+            y1: 1000.0,
+        };
+        Frame {
+            meta: FrameMeta::new(Source::Image, Units::Pixels, domain),
+            particles: p,
+            contacts: Default::default(),
+            walls: None,
+        }
+    }
+
+    #[test]
+    fn matching_takes_the_centre_and_radius_rules_and_removes_a_common_offset() {
+        let reference = Reference {
+            disks: [
+                (100.0, 100.0, 40.0),
+                (200.0, 100.0, 40.0),
+                (300.0, 100.0, 40.0),
+            ]
+            .iter()
+            .map(|&(x, y, r)| RefDisk {
+                x,
+                y,
+                r,
+                ..Default::default()
+            })
+            .collect(),
+            contacts: None,
+        };
+        // Shifted by (3, −2): all within 0.25 r; the third's radius is 30% off; one extra disk.
+        let detected = frame(&[
+            (103.0, 98.0, 41.0),
+            (203.0, 98.0, 39.0),
+            (303.0, 98.0, 52.0),
+            (500.0, 500.0, 40.0),
+        ]);
+        let s = score(&reference, &detected);
+        assert_eq!((s.matched, s.found, s.reference), (2, 4, 3));
+        assert!((s.recall - 2.0 / 3.0).abs() < 1e-12 && (s.precision - 0.5).abs() < 1e-12);
+        assert!(
+            s.centre_rms_px.unwrap() < 1e-9,
+            "a common offset is no error"
+        );
+        let floor: Floor = [("a".to_string(), (0.6, 0.6))].into_iter().collect();
+        assert_eq!(below_floor("a", &s, &floor).len(), 1, "precision 0.5 < 0.6");
+        assert!(below_floor("b", &s, &floor).is_empty());
+    }
+}

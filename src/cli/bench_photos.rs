@@ -1,0 +1,132 @@
+//! `photonet bench photos DIR`: the image pipeline on real photographs, scored against their
+//! references ([`crate::bench::photos`]), each photo detected as a user would (`photonet detect`
+//! with the arguments of `DIR/cases.csv`), with a floor file that a later change must not fall
+//! below.
+
+use super::analyze::fmt;
+use super::detect::{self, DetectArgs};
+use crate::bench::photos::{self, PhotoScore};
+use crate::frame::Frame;
+use anyhow::Context;
+use clap::Args;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `photonet bench photos`.
+#[derive(Debug, Args)]
+pub struct PhotosBench {
+    /// Folder holding cases.csv and the photos it names (read only).
+    pub dir: PathBuf,
+    /// Fail when a photo's recall or precision falls below this floor file (name,recall,precision).
+    #[arg(long)]
+    pub floor: Option<PathBuf>,
+    /// Write the recall and precision reached as a floor file.
+    #[arg(long)]
+    pub write_floor: Option<PathBuf>,
+}
+
+/// The detect arguments of a case, parsed as the command line would.
+fn detect_args(image: &str, args: &str, out: &std::path::Path) -> anyhow::Result<DetectArgs> {
+    use clap::{Args as _, FromArgMatches as _};
+    let command = DetectArgs::augment_args(clap::Command::new("detect").no_binary_name(true));
+    let mut argv: Vec<String> = vec![image.to_string()];
+    argv.extend(args.split_whitespace().map(str::to_string));
+    argv.extend(["--out".to_string(), out.display().to_string()]);
+    let matches = command.try_get_matches_from(argv)?;
+    Ok(DetectArgs::from_arg_matches(&matches)?)
+}
+
+/// Runs the benchmark.
+pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
+    let cases_path = args.dir.join("cases.csv");
+    let cases = photos::read_cases(&cases_path)?;
+    let floor = args
+        .floor
+        .as_ref()
+        .map(|f| photos::read_floor(f))
+        .transpose()?;
+    let work = tempfile::tempdir().context("cannot create a temporary folder")?;
+    println!(
+        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>7}  note",
+        "photo",
+        "found/ref",
+        "recall",
+        "precision",
+        "centre",
+        "c.rec",
+        "c.prec",
+        "G² ρ",
+        "F ρ",
+        "time s"
+    );
+    let mut below = Vec::new();
+    let mut reached = Vec::new();
+    for (k, case) in cases.iter().enumerate() {
+        let image = args.dir.join(&case.image);
+        let out = work.path().join(format!("case{k}"));
+        let start = Instant::now();
+        let detected = detect_args(&image.display().to_string(), &case.args, &out)
+            .and_then(|a| detect::run_one(&a))
+            .and_then(|dir| Ok(Frame::read(&dir)?));
+        let seconds = start.elapsed().as_secs_f64();
+        let reference = photos::read_reference(case, &args.dir)?;
+        let (score, note) = match (&detected, &reference) {
+            (Ok(frame), Some(r)) => (photos::score(r, frame), String::new()),
+            (Ok(frame), None) => (
+                PhotoScore {
+                    found: frame.particles.len(),
+                    ..PhotoScore::default()
+                },
+                "no reference".to_string(),
+            ),
+            (Err(e), r) => (
+                PhotoScore {
+                    reference: r.as_ref().map_or(0, |r| r.disks.len()),
+                    ..PhotoScore::default()
+                },
+                super::error_text(e),
+            ),
+        };
+        let has_reference = reference.is_some();
+        println!(
+            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>7.1}  {}",
+            case.name,
+            format!("{}/{}", score.found, score.reference),
+            if has_reference {
+                format!("{:.3}", score.recall)
+            } else {
+                "—".into()
+            },
+            if has_reference {
+                format!("{:.3}", score.precision)
+            } else {
+                "—".into()
+            },
+            fmt(score.centre_rms_px, 2),
+            fmt(score.contact_recall, 2),
+            fmt(score.contact_precision, 2),
+            fmt(score.g2_spearman, 2),
+            fmt(score.force_spearman, 2),
+            seconds,
+            note
+        );
+        if has_reference {
+            if let Some(f) = &floor {
+                below.extend(photos::below_floor(&case.name, &score, f));
+            }
+            reached.push((case.name.clone(), score.recall, score.precision));
+        }
+    }
+    if let Some(path) = &args.write_floor {
+        let mut text = String::from("name,recall,precision\n");
+        for (name, r, p) in &reached {
+            text.push_str(&format!("{name},{r:.3},{p:.3}\n"));
+        }
+        photonet_sim::output::write_file(path, text.as_bytes())?;
+        println!("wrote the floor {}", path.display());
+    }
+    if !below.is_empty() {
+        anyhow::bail!("below the floor: {}", below.join("; "));
+    }
+    Ok(())
+}
