@@ -640,3 +640,55 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
         }
     }
 }
+
+/// `--picture auto` tries every model and keeps the one that finds the most disks: on one
+/// rendered packing (L = 12, 30 px per diameter) it takes the bright-field picture as
+/// bright-field and the same picture inverted (a light field: bright background, dark disks)
+/// as light-field, finding ≥ 98% of the disks each time. (The polarized picture alone, where
+/// unloaded disks barely glow, gives 42 of 116: the dark-field model is the real-photographs
+/// issue's work.)
+#[test]
+fn auto_picks_the_picture_model_that_finds_the_disks() {
+    use photonet::detect::contacts::{self, ContactRule};
+    use photonet::detect::disks::Region;
+    use photonet::detect::{self, DetectSettings, PictureKind};
+    let look = Case {
+        px_per_d: 30.0,
+        size_ratio: 1.0,
+        l: 12,
+        seed: 3,
+        fringes: 1.0,
+        margin_px: None,
+        rho: validate::RHO,
+    };
+    let truth = validate::packing(1.0, 12, validate::RHO, 3).unwrap();
+    let cam = validate::camera(&look, &truth).unwrap();
+    let r = photonet_sim::render::camera::render(&truth, &cam, 3);
+    let bright = validate::quantize(r.bright, r.width, r.height, cam.bits);
+    let polar = validate::quantize(r.polar, r.width, r.height, cam.bits);
+    let classes = validate::classes(&look);
+    let settings = DetectSettings {
+        contacts: ContactRule {
+            tol_px: contacts::default_tol_px(&classes),
+            wall_tol_px: contacts::default_wall_tol_px(&classes),
+            g2_min: None,
+            darkness_max: None,
+        },
+        classes,
+        region: Region::LargestCluster,
+        picture: PictureKind::Auto,
+    };
+    for (picture, model) in [
+        (bright.clone(), PictureKind::BrightField),
+        (bright.inverted(), PictureKind::LightField),
+    ] {
+        let found = detect::find(&picture, &polar, false, &settings).unwrap();
+        assert_eq!(found.picture, model);
+        let n = found.detection.disks.len() as f64;
+        let want = truth.particles.len() as f64;
+        assert!(
+            n >= 0.98 * want && n <= want,
+            "{model:?}: {n} of {want} disks"
+        );
+    }
+}

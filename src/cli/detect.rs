@@ -363,6 +363,7 @@ fn process(
                 "radius_px": settings.detect.classes.iter().map(|c| [c.min, c.max]).collect::<Vec<_>>(),
                 "channel": args.channel,
                 "stress_channel": args.stress_channel.unwrap_or(args.channel),
+                "picture": found.picture.name(),
                 "foreground": found.foreground,
                 "margin_px": settings.stress.margin_px,
                 "contacts": found.rule,

@@ -47,6 +47,7 @@ value_enum!(PictureKind {
     Auto => "auto": "Guess from the histogram (bright-field for a --bright partner)",
     BrightField => "bright-field": "Disks bright, gaps dark",
     Polarized => "polarized": "Dark background; disks glow faintly or show fringes",
+    LightField => "light-field": "Bright background, darker tinted or fringed disks (inverted, then as bright-field)",
 });
 
 /// The polariscope's spelling ([`Polariscope`] lives in the simulator crate, where clap's trait

@@ -96,20 +96,6 @@ pub enum Foreground {
     AboveBackground,
 }
 
-impl Foreground {
-    /// Bright-field when the median pixel is nearer the bright end (98th percentile) than the
-    /// dark end (2nd percentile): most of a bright-field packing is disk, most of a dark-field
-    /// picture is dark.
-    pub fn guess(image: &GreyImage) -> Foreground {
-        let [dark, median, bright] = super::percentiles(&image.data, [0.02, 0.5, 0.98]);
-        if bright - median < median - dark {
-            Foreground::LocalMean
-        } else {
-            Foreground::AboveBackground
-        }
-    }
-}
-
 /// The foreground mask (0 or 255) and its smoothed version, which the transform sees.
 fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat, Mat)> {
     let mut mask = Mat::default();

@@ -35,24 +35,41 @@ pub(crate) fn percentiles<const N: usize>(values: &[f32], qs: [f64; N]) -> [f32;
 /// What a detection picture shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PictureKind {
-    /// Guess from the histogram ([`Foreground::guess`]); bright-field for a bright-field
-    /// partner of a polarized picture.
+    /// Each model is tried and the one that finds the most disks is kept (bright-field for a
+    /// bright-field partner of a polarized picture).
     Auto,
     /// Disks bright, gaps dark.
     BrightField,
     /// Dark background; disks glow faintly or show fringes.
     Polarized,
+    /// Light field: a bright background and darker (tinted, fringed) disks. Detected as a
+    /// bright-field picture of the inverted grey levels, where the gaps are dark.
+    LightField,
 }
 
 impl PictureKind {
-    /// How the disks stand out of `picture`; `partner` says it is the bright-field picture
-    /// taken beside a polarized one.
-    pub fn foreground(self, picture: &GreyImage, partner: bool) -> Foreground {
+    /// The models `auto` chooses among.
+    pub const MODELS: [PictureKind; 3] = [
+        PictureKind::BrightField,
+        PictureKind::LightField,
+        PictureKind::Polarized,
+    ];
+
+    /// How the disks stand out of the picture under this model (`auto` is resolved before).
+    fn foreground(self) -> Foreground {
         match self {
-            PictureKind::BrightField => Foreground::LocalMean,
             PictureKind::Polarized => Foreground::AboveBackground,
-            PictureKind::Auto if partner => Foreground::LocalMean,
-            PictureKind::Auto => Foreground::guess(picture),
+            _ => Foreground::LocalMean,
+        }
+    }
+
+    /// The name written in frame.json.
+    pub fn name(self) -> &'static str {
+        match self {
+            PictureKind::Auto => "auto",
+            PictureKind::BrightField => "bright-field",
+            PictureKind::Polarized => "polarized",
+            PictureKind::LightField => "light-field",
         }
     }
 }
@@ -112,6 +129,8 @@ pub struct Found {
     pub walls: Vec<(usize, Wall)>,
     /// The packing's domain: the region of interest, or the disks' bounding box.
     pub domain: Domain,
+    /// The model of the detection picture (the one `auto` chose).
+    pub picture: PictureKind,
     /// How the disks stood out of the detection picture.
     pub foreground: Foreground,
     /// The contact rule applied.
@@ -168,12 +187,47 @@ pub fn find(
             height: detect_on.height,
         });
     }
-    let foreground = settings.picture.foreground(detect_on, partner);
+    let models: Vec<PictureKind> = match settings.picture {
+        PictureKind::Auto if partner => vec![PictureKind::BrightField],
+        PictureKind::Auto => PictureKind::MODELS.to_vec(),
+        kind => vec![kind],
+    };
+    // Each model on its own picture (the light field's inverted); the one that finds the most
+    // disks wins, the first listed on a tie.
+    let mut best: Option<(PictureKind, GreyImage, Detection)> = None;
+    let mut last_error = None;
+    for kind in models {
+        let picture = if kind == PictureKind::LightField {
+            detect_on.inverted()
+        } else {
+            detect_on.clone()
+        };
+        match disks::detect(
+            &picture,
+            &settings.classes,
+            settings.region,
+            kind.foreground(),
+        ) {
+            Ok(d) => {
+                if best
+                    .as_ref()
+                    .is_none_or(|b| d.disks.len() > b.2.disks.len())
+                {
+                    best = Some((kind, picture, d));
+                }
+            }
+            Err(e) => last_error = Some(e),
+        }
+    }
+    let Some((picture_kind, detect_on, detection)) = best else {
+        return Err(last_error.expect("one model at least was tried"));
+    };
+    let detect_on = &detect_on;
+    let foreground = picture_kind.foreground();
     let mut rule = settings.contacts;
     if foreground == Foreground::LocalMean && rule.darkness_max.is_none() {
         rule.darkness_max = Some(contacts::DEFAULT_DARKNESS_MAX);
     }
-    let detection = disks::detect(detect_on, &settings.classes, settings.region, foreground)?;
     if detection.disks.is_empty() {
         let ranges: Vec<String> = settings
             .classes
@@ -193,6 +247,7 @@ pub fn find(
         contacts,
         walls,
         domain,
+        picture: picture_kind,
         foreground,
         rule,
     })

@@ -17,6 +17,14 @@ pub struct GreyImage {
 }
 
 impl GreyImage {
+    /// The picture with its grey levels inverted, v → 1 − v.
+    pub fn inverted(&self) -> GreyImage {
+        GreyImage {
+            data: self.data.iter().map(|v| 1.0 - v).collect(),
+            ..self.clone()
+        }
+    }
+
     /// Reads the grey level (the luminance of a colour picture) of the picture at `path`.
     pub fn read(path: &Path) -> Result<GreyImage, PictureError> {
         Ok(channel(&read(path)?, Channel::Gray))
