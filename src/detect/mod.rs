@@ -211,7 +211,7 @@ pub fn find(
             Ok(d) => {
                 if best
                     .as_ref()
-                    .is_none_or(|b| d.disks.len() > b.2.disks.len())
+                    .map_or(true, |b| d.disks.len() > b.2.disks.len())
                 {
                     best = Some((kind, picture, d));
                 }
