@@ -250,13 +250,14 @@ fn index(
          camera noise, blur and uneven light; the image pipeline found {found} of {true_disks} disks and fitted every \
          disk's contact forces to its fringes. The same analysis ran on the true frames and on the image frames.</p>\n"
     );
-    h.push_str("<h2>Exponents and thresholds</h2>\n<table><tr><th>route</th><th>φ</th><th>95% CI</th><th>f<sub>c</sub></th><th>ν</th><th>err<sub>min</sub></th><th>D<sub>f</sub></th><th>τ</th></tr>\n");
+    h.push_str("<h2>Exponents and thresholds</h2>\n<table><tr><th>route</th><th>φ</th><th>95% CI (regression)</th><th>95% CI (bootstrap)</th><th>f<sub>c</sub></th><th>ν</th><th>err<sub>min</sub></th><th>D<sub>f</sub></th><th>τ</th></tr>\n");
     for r in routes {
         let rep = &r.report;
-        let ci = rep
-            .phi
-            .and_then(|p| p.ci95)
-            .map_or("—".to_string(), |[a, b]| format!("[{a:.3}, {b:.3}]"));
+        let interval = |ci: Option<[f64; 2]>| {
+            ci.map_or("—".to_string(), |[a, b]| format!("[{a:.3}, {b:.3}]"))
+        };
+        let ci = interval(rep.phi.and_then(|p| p.ci95));
+        let boot = interval(rep.phi.and_then(|p| p.bootstrap_ci95));
         let c = rep.collapse.as_ref();
         let df = rep.fractal.as_ref().map(|f| {
             format!(
@@ -267,7 +268,7 @@ fn index(
         });
         let _ = writeln!(
             h,
-            "<tr><th><a href=\"{n}/summary.json\">{t}</a></th><td>{}</td><td>{ci}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><th><a href=\"{n}/summary.json\">{t}</a></th><td>{}</td><td>{ci}</td><td>{boot}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             fmt(rep.phi.map(|p| p.phi), 3),
             fmt(c.map(|c| c.f_c), 3),
             fmt(c.map(|c| c.nu), 3),
