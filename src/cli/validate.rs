@@ -245,6 +245,11 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
             ("truth", &m.truth, None),
             ("fitted", &m.fitted, Some(&m.fitted_agreement)),
             ("G²", &m.g2, Some(&m.g2_agreement)),
+            (
+                "fit/true",
+                &m.fitted_on_truth,
+                Some(&m.fitted_on_truth_agreement),
+            ),
         ] {
             let against = agreement.map_or(String::new(), |a| {
                 format!(
@@ -264,6 +269,11 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
                 fmt(route.d_f, 3),
             );
         }
+        println!(
+            "  per disk: {:.1}% of the true disks without a fitted force, median |Δf| {:.3} ⟨f⟩",
+            100.0 * m.unfitted_fraction,
+            m.median_force_error
+        );
         if EnsembleTargets::apply(c) {
             let miss = m.fitted_agreement.misses();
             if miss.is_empty() {

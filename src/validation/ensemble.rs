@@ -2,9 +2,11 @@
 //! rendered, read back by the pipeline, and analysed three ways on the same packings: with the
 //! true forces, with the forces fitted to each disk's fringes (the pipeline's force where the
 //! optics are known), and with G² alone. What the paper's analysis sees — S_max and f_p per size,
-//! φ and D_f — is compared route against truth.
+//! φ and D_f — is compared route against truth. A fourth route puts the fitted forces on the true
+//! contact network (each true disk takes the force fitted to the disk detected on it), which
+//! separates what the forces change from what the detected contacts and walls change.
 
-use super::{camera, packing, quantize, settings, Case, ValidationError};
+use super::{camera, match_disks, packing, quantize, settings, Case, ValidationError};
 use crate::analysis::network::Network;
 use crate::analysis::{self, AnalysisOptions, Report, SizeGroup};
 use crate::frame::Frame;
@@ -165,10 +167,19 @@ pub struct EnsembleMetrics {
     pub fitted: RouteSummary,
     /// G² alone.
     pub g2: RouteSummary,
+    /// The fitted forces on the true contact network.
+    pub fitted_on_truth: RouteSummary,
     /// Fitted against truth.
     pub fitted_agreement: Agreement,
     /// G² against truth.
     pub g2_agreement: Agreement,
+    /// Fitted forces on the true network against truth.
+    pub fitted_on_truth_agreement: Agreement,
+    /// Per disk, with each frame's forces in units of its mean: the fraction of true disks
+    /// whose fitted force is 0 (not detected, cut by the picture's edge, or not fitted).
+    pub unfitted_fraction: f64,
+    /// The median of |f_fitted − f_true| over the true disks, in units of the mean force.
+    pub median_force_error: f64,
 }
 
 /// The three frames of one packing: truth, fitted forces, G².
@@ -177,6 +188,7 @@ struct Triple {
     truth: Frame,
     fitted: Frame,
     g2: Frame,
+    fitted_on_truth: Frame,
 }
 
 /// Renders `truth` at the case's look and reads it back twice.
@@ -202,11 +214,23 @@ fn read_back(
         ..with_optics.stress.clone()
     };
     let g2 = pipeline::measure(analysed.found.clone(), &polar, &g2_only, Default::default());
+    let mut fitted_on_truth = r.truth.clone();
+    fitted_on_truth
+        .particles
+        .force
+        .iter_mut()
+        .for_each(|f| *f = 0.0);
+    for (d, k) in match_disks(&r.truth, &analysed).into_iter().enumerate() {
+        if let Some(k) = k {
+            fitted_on_truth.particles.force[k] = analysed.frame.particles.force[d];
+        }
+    }
     Ok(Triple {
         l,
         truth: r.truth,
         fitted: analysed.frame,
         g2: g2.frame,
+        fitted_on_truth,
     })
 }
 
@@ -288,14 +312,35 @@ pub fn run_ensemble(
     let truth = route(|t| &t.truth)?;
     let fitted = route(|t| &t.fitted)?;
     let g2 = route(|t| &t.g2)?;
+    let fitted_on_truth = route(|t| &t.fitted_on_truth)?;
+    let (mut errors, mut unfitted) = (Vec::new(), 0usize);
+    for t in &triples {
+        let normalised = |f: &[f64]| {
+            let mean = f.iter().sum::<f64>() / f.len().max(1) as f64;
+            f.iter().map(|v| v / mean).collect::<Vec<f64>>()
+        };
+        let truth_f = normalised(&t.truth.particles.force);
+        let fit_f = normalised(&t.fitted_on_truth.particles.force);
+        for (a, b) in truth_f.iter().zip(&fit_f) {
+            unfitted += usize::from(*b == 0.0);
+            errors.push((a - b).abs());
+        }
+    }
+    errors.sort_by(f64::total_cmp);
+    let median_force_error = errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN);
+    let unfitted_fraction = unfitted as f64 / errors.len().max(1) as f64;
     Ok(EnsembleMetrics {
+        unfitted_fraction,
+        median_force_error,
         case: case.clone(),
         true_disks: triples.iter().map(|t| t.truth.particles.len()).sum(),
         found_disks: triples.iter().map(|t| t.fitted.particles.len()).sum(),
         fitted_agreement: Agreement::between(&fitted, &truth),
         g2_agreement: Agreement::between(&g2, &truth),
+        fitted_on_truth_agreement: Agreement::between(&fitted_on_truth, &truth),
         truth,
         fitted,
         g2,
+        fitted_on_truth,
     })
 }
