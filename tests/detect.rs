@@ -649,8 +649,6 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
 /// issue's work.)
 #[test]
 fn auto_picks_the_picture_model_that_finds_the_disks() {
-    use photonet::detect::contacts::{self, ContactRule};
-    use photonet::detect::disks::Region;
     use photonet::detect::{self, DetectSettings, PictureKind};
     let look = Case {
         px_per_d: 30.0,
@@ -666,17 +664,9 @@ fn auto_picks_the_picture_model_that_finds_the_disks() {
     let r = photonet_sim::render::camera::render(&truth, &cam, 3);
     let bright = validate::quantize(r.bright, r.width, r.height, cam.bits);
     let polar = validate::quantize(r.polar, r.width, r.height, cam.bits);
-    let classes = validate::classes(&look);
     let settings = DetectSettings {
-        contacts: ContactRule {
-            tol_px: contacts::default_tol_px(&classes),
-            wall_tol_px: contacts::default_wall_tol_px(&classes),
-            g2_min: None,
-            darkness_max: None,
-        },
-        classes,
-        region: Region::LargestCluster,
         picture: PictureKind::Auto,
+        ..validate::settings(&look, None, None).detect
     };
     for (picture, model) in [
         (bright.clone(), PictureKind::BrightField),

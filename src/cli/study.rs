@@ -138,6 +138,8 @@ impl StudyArgs {
         if self.vc.is_some() {
             plan.vc = self.vc;
         }
+        plan.sizes.sort_unstable();
+        plan.sizes.dedup();
         if plan.sizes.len() < 2 {
             bail!(
                 "--L: the study needs at least two sizes for φ, got {:?}",
@@ -151,8 +153,6 @@ impl StudyArgs {
                 plan.batch
             );
         }
-        plan.sizes.sort_unstable();
-        plan.sizes.dedup();
         Ok(plan)
     }
 

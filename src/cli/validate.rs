@@ -169,15 +169,25 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
             println!("      misses: {}", miss.join(", "));
         }
     }
+    finish(args, &results, failed)?;
+    println!("all {} cases meet every target", results.len());
+    Ok(())
+}
+
+/// Writes `results` to `--out` when given, and fails when `failed` cases missed a target.
+fn finish<T: serde::Serialize>(
+    args: &ValidateArgs,
+    results: &[T],
+    failed: usize,
+) -> anyhow::Result<()> {
     if let Some(path) = &args.out {
-        let json = serde_json::to_string_pretty(&results)?;
+        let json = serde_json::to_string_pretty(results)?;
         photonet_sim::output::write_file(path, json.as_bytes())?;
         println!("wrote {}", path.display());
     }
     if failed > 0 {
         anyhow::bail!("{failed} of {} cases miss a target", results.len());
     }
-    println!("all {} cases meet every target", results.len());
     Ok(())
 }
 
@@ -286,14 +296,7 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
             println!("  (no targets below 40 px/d or above 2 fringes)");
         }
     }
-    if let Some(path) = &args.out {
-        let json = serde_json::to_string_pretty(&results)?;
-        photonet_sim::output::write_file(path, json.as_bytes())?;
-        println!("wrote {}", path.display());
-    }
-    if failed > 0 {
-        anyhow::bail!("{failed} of {} cases miss a target", results.len());
-    }
+    finish(args, &results, failed)?;
     println!("{} cases compared", results.len());
     Ok(())
 }
