@@ -12,8 +12,10 @@
 //! outside; a pixel averages its supersample² points, and the Gaussian point-spread function
 //! blurs the pixels. The forces f_n ≥ 0, f_t and g ∈ [`GAIN_RANGE`] minimise
 //! Σ (I_model − I_image)² over the pixels within R − margin of the centre: Levenberg–Marquardt
-//! with the exact Jacobian from uniform starting loads. The sin² makes the fit multimodal, so a
-//! fit that stays poor is redone from a ladder of loads, each fitted first to the picture and
+//! with the exact Jacobian from uniform starting loads and from loads shaped like the contacts'
+//! G² shares. The sin² makes the fit multimodal (from loads of the wrong shape a fit of a few
+//! fringes falls into a false minimum even at the right total: the basin is about ±15% of each
+//! load wide), so a fit that stays poor is redone from a ladder of loads, each fitted first to the picture and
 //! model blurred further (coarser fringes, fewer false minima), and then ([`refit`]) from its
 //! neighbours' fits of the contacts they share. Written here because no Rust
 //! crate does photoelastic inversion, and these bounded 3–20 parameter problems need only
@@ -247,6 +249,12 @@ const SMOOTHING_PX: f64 = 1.5;
 /// The lighting gain's bounds: without them a disk can trade its light for extra fringes.
 pub const GAIN_RANGE: [f64; 2] = [0.7, 1.4];
 
+/// The exponent that turns a contact's G² share S_c into its part of a shaped start's load,
+/// S_c^2 / Σ S^2: chosen on a rendered packing at 40 px/d and 1.5 fringes, where 2 left 56 of
+/// 451 single-disk fits more than 20% off, against 69 for 1, 74 for 0.5 and 118 with uniform
+/// starts alone.
+const SHARE_EXPONENT: f64 = 2.0;
+
 /// Iterations of [`minimise`] at most: a fit from a good start converges in 5–20.
 const LM_ITERATIONS: usize = 60;
 /// The damping λ of the first step: nearly Gauss–Newton, as the starts are near a minimum.
@@ -321,14 +329,16 @@ fn minimise(model: &Model, start: Vec<f64>) -> (Vec<f64>, f64) {
 }
 
 /// Fits the loads of the disk of radius `radius` at (x, y) (pixels) on `image`, one per
-/// contact point, over its pixels within `radius − margin`; `None` for a disk without contacts,
-/// without pixels, or too near the image's edge for its blurred model.
+/// contact point, over its pixels within `radius − margin`, from uniform loads and from loads
+/// shaped like the contacts' G² `shares` (one per point, else unused); `None` for a disk
+/// without contacts, without pixels, or too near the image's edge for its blurred model.
 pub fn fit_disk(
     image: &GreyImage,
     (x, y, radius): (f64, f64, f64),
     margin: f64,
     points: &[[f64; 2]],
     optics: &Optics,
+    shares: &[f64],
 ) -> Option<DiskFit> {
     let model = Model::new(image, (x, y, radius), margin, points, optics, 0.0)?;
     // The diametral load that shows one fringe at the centre, N = 8F/(π D f_σ) = 1.
@@ -343,22 +353,40 @@ pub fn fit_disk(
         p[params - 1] = 1.0;
         p
     };
-    // Two uniform starts; where neither fits to within RETRY_RMS, the ladder of uniform starts
-    // fitted first to the smoothed picture, whose coarser fringes leave fewer false minima, then
-    // to the picture itself.
+    // The same mean load shared out in proportion to S_c^SHARE_EXPONENT, S_c the contacts' G²
+    // shares: at a few fringes a fit converges only from loads of about the right shape.
+    let weights: Vec<f64> = shares
+        .iter()
+        .map(|s| s.max(0.0).powf(SHARE_EXPONENT))
+        .collect();
+    let total: f64 = weights.iter().sum();
+    let shaped = |scale: f64| {
+        let mut p = uniform(scale);
+        if total > 0.0 && weights.len() == contacts {
+            for (c, w) in weights.iter().enumerate() {
+                p[2 * c] = scale * one_fringe * contacts as f64 * w / total;
+            }
+        }
+        p
+    };
+    // Two uniform and two shaped starts; where none fits to within RETRY_RMS, the ladder of
+    // both kinds fitted first to the smoothed picture, whose coarser fringes leave fewer false
+    // minima, then to the picture itself.
     let targets = model.targets.len() as f64;
     let best = |fits: Vec<(Vec<f64>, f64)>| fits.into_iter().min_by(|a, b| a.1.total_cmp(&b.1));
     let (mut p, mut cost) = best(
         QUICK_STARTS
             .iter()
-            .map(|&load| minimise(&model, uniform(load)))
+            .flat_map(|&load| [uniform(load), shaped(load)])
+            .map(|start| minimise(&model, start))
             .collect(),
     )?;
     if (cost / targets).sqrt() > RETRY_RMS {
         let coarse = Model::new(image, (x, y, radius), margin, points, optics, SMOOTHING_PX)?;
         let ladder = STARTS
             .iter()
-            .map(|&load| minimise(&model, minimise(&coarse, uniform(load)).0))
+            .flat_map(|&load| [uniform(load), shaped(load)])
+            .map(|start| minimise(&model, minimise(&coarse, start).0))
             .collect();
         if let Some((q, c)) = best(ladder).filter(|(_, c)| *c < cost) {
             (p, cost) = (q, c);
@@ -367,10 +395,10 @@ pub fn fit_disk(
     Some(DiskFit::new(&p, (cost / targets).sqrt()))
 }
 
-/// Fits the disk again from the normal loads `start` (one per contact point), and keeps
-/// `previous` unless the new fit is better: where none of a disk's own starts found the right
-/// minimum, its neighbours' fits of the contacts it shares with them (Newton's third law) start
-/// it near it.
+/// Fits the disk again from the normal loads `start` (one per contact point), directly and
+/// through the smoothed picture first, and keeps `previous` unless the new fit is better: where
+/// none of a disk's own starts found the right minimum, its neighbours' fits of the contacts it
+/// shares with them (Newton's third law) start it near it.
 pub fn refit(
     image: &GreyImage,
     (x, y, radius): (f64, f64, f64),
@@ -385,7 +413,18 @@ pub fn refit(
     };
     let mut p: Vec<f64> = start.iter().flat_map(|&f| [f, 0.0]).collect();
     p.push(previous.gain);
-    let (p, cost) = minimise(&model, p);
+    let direct = minimise(&model, p.clone());
+    let (p, cost) = match Model::new(image, (x, y, radius), margin, points, optics, SMOOTHING_PX) {
+        Some(coarse) => {
+            let smoothed = minimise(&model, minimise(&coarse, p).0);
+            if smoothed.1 < direct.1 {
+                smoothed
+            } else {
+                direct
+            }
+        }
+        None => direct,
+    };
     let rms = (cost / model.targets.len() as f64).sqrt();
     if rms >= previous.rms {
         return previous;
@@ -399,9 +438,9 @@ mod tests {
     use crate::frame::{Domain, Frame, FrameMeta, Source, Units, Wall, WallContacts};
     use photonet_sim::render::camera::{self, Camera};
 
-    /// One disk of diameter 1 squeezed between the left and right walls by `f`, and pressed
-    /// down by `g` from the top wall (frame units: lengths in diameters).
-    fn squeezed(f: f64, g: f64) -> Frame {
+    /// One disk of diameter 1 pressed by the walls with the given loads (frame units: lengths
+    /// in diameters).
+    fn squeezed(loads: &[(Wall, f64)]) -> Frame {
         let mut frame = Frame {
             meta: FrameMeta::new(
                 Source::Sim,
@@ -417,9 +456,10 @@ mod tests {
             contacts: Default::default(),
             walls: Some(WallContacts::default()),
         };
-        frame.particles.push(0, 0.5, 0.5, 0.5, 2.0 * f + g);
+        let total = loads.iter().map(|l| l.1).sum();
+        frame.particles.push(0, 0.5, 0.5, 0.5, total);
         let w = frame.walls.as_mut().unwrap();
-        for (wall, force) in [(Wall::Left, f), (Wall::Right, f), (Wall::Top, g)] {
+        for &(wall, force) in loads {
             w.particle.push(0);
             w.wall.push(wall);
             w.normal.push(force);
@@ -428,15 +468,20 @@ mod tests {
         frame
     }
 
-    /// The squeezed disk rendered without noise: the picture, the disk (x, y, R) and its contact
-    /// points (left, right, and the truth frame's `bottom`, the picture's top, its y0 side).
-    fn rendered(f: f64, g: f64) -> (GreyImage, (f64, f64, f64), Vec<[f64; 2]>, Optics) {
-        let frame = squeezed(f, g);
+    /// The disk pressed by `loads` rendered without noise, a diametral pair of `f` showing
+    /// `fringes`: the picture, the disk (x, y, R) and its contact points, one per load (the
+    /// frame's top wall is the picture's y0 side).
+    fn rendered(
+        loads: &[(Wall, f64)],
+        f: f64,
+        fringes: f64,
+    ) -> (GreyImage, (f64, f64, f64), Vec<[f64; 2]>, Optics) {
+        let frame = squeezed(loads);
         let default = Camera::default();
         let cam = Camera {
             px_per_d: 30.0,
             optics: Optics {
-                fringe_value: 8.0 * f / PI / 0.8,
+                fringe_value: 8.0 * f / PI / fringes,
                 ..default.optics
             },
             read_noise: 0.0,
@@ -453,16 +498,30 @@ mod tests {
         };
         let p = &r.truth.particles;
         let (x, y, radius) = (p.x[0], p.y[0], p.r[0]);
-        let points = vec![[x - radius, y], [x + radius, y], [x, y - radius]];
+        let points = loads
+            .iter()
+            .map(|(wall, _)| match wall {
+                Wall::Left => [x - radius, y],
+                Wall::Right => [x + radius, y],
+                Wall::Top => [x, y - radius],
+                Wall::Bottom => [x, y + radius],
+            })
+            .collect();
         (image, (x, y, radius), points, cam.pixel_optics())
+    }
+
+    /// A disk squeezed by `f` from the left and right and pressed by `g` from the top, f
+    /// showing 0.8 fringes.
+    fn pressed(f: f64, g: f64) -> (GreyImage, (f64, f64, f64), Vec<[f64; 2]>, Optics) {
+        rendered(&[(Wall::Left, f), (Wall::Right, f), (Wall::Top, g)], f, 0.8)
     }
 
     /// A noise-free rendered disk gives back the loads it was rendered with.
     #[test]
     fn recovers_the_wall_loads_of_a_rendered_disk() {
         let (f, g) = (1.0, 0.4);
-        let (image, disk, points, optics) = rendered(f, g);
-        let fit = fit_disk(&image, disk, 1.0, &points, &optics).unwrap();
+        let (image, disk, points, optics) = pressed(f, g);
+        let fit = fit_disk(&image, disk, 1.0, &points, &optics, &[]).unwrap();
         let expected = [f, f, g];
         for (got, want) in fit.normal.iter().zip(expected) {
             assert!((got - want).abs() < 0.03 * f, "{fit:?}");
@@ -473,11 +532,32 @@ mod tests {
         assert!((fit.total() - (2.0 * f + g)).abs() < 0.05 * f);
     }
 
+    /// A disk in a force chain, a strong pair of one fringe along it and a weak pair across: its
+    /// G² shares give the starts the shape that finds the loads (from uniform starts alone the
+    /// fit ends at an RMS residual of 0.16).
+    #[test]
+    fn shaped_starts_find_the_loads_of_a_force_chain() {
+        let (f, g) = (1.0, 0.15);
+        let loads = [
+            (Wall::Left, f),
+            (Wall::Right, f),
+            (Wall::Top, g),
+            (Wall::Bottom, g),
+        ];
+        let (image, disk, points, optics) = rendered(&loads, f, 1.0);
+        let shares = crate::stress::shares::shares(&image, disk.0, disk.1, disk.2 - 1.0, &points);
+        let fit = fit_disk(&image, disk, 1.0, &points, &optics, &shares.sums).unwrap();
+        for (got, (_, want)) in fit.normal.iter().zip(loads) {
+            assert!((got - want).abs() < 0.03 * f, "{fit:?}");
+        }
+        assert!(fit.rms < 2e-3, "{fit:?}");
+    }
+
     /// A refit from the right loads replaces a poor fit; one from no load keeps a good fit.
     #[test]
     fn a_refit_is_kept_only_when_it_fits_better() {
         let (f, g) = (1.0, 0.4);
-        let (image, disk, points, optics) = rendered(f, g);
+        let (image, disk, points, optics) = pressed(f, g);
         let poor = DiskFit {
             normal: vec![3.0, 0.1, 0.0],
             tangential: vec![0.0; 3],

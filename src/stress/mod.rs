@@ -99,10 +99,17 @@ pub fn measure(
             })
             .collect::<Vec<_>>()
     });
-    let fits = settings
-        .optics
-        .as_ref()
-        .map(|optics| fit_all(stress, layout, &points, edge, settings.margin_px, optics));
+    let fits = settings.optics.as_ref().map(|optics| {
+        fit_all(
+            stress,
+            layout,
+            &points,
+            &shares,
+            edge,
+            settings.margin_px,
+            optics,
+        )
+    });
     let lists: Vec<&[f64]> = shares.iter().map(|s| s.sums.as_slice()).collect();
     let pair_shares = layout
         .by_contact(&lists)
@@ -141,11 +148,12 @@ pub fn measure(
 const NEIGHBOUR_PASSES: usize = 3;
 
 /// Fits every disk's contact forces on `stress` (none for disks cut by the picture's edge),
-/// then refits the poorly fitted ones from their neighbours, [`NEIGHBOUR_PASSES`] times.
+/// starting from uniform loads and from loads shaped like its G² `shares`, then refits the poorly fitted ones from their neighbours, [`NEIGHBOUR_PASSES`] times.
 fn fit_all(
     stress: &GreyImage,
     layout: &ContactLayout,
     points: &[Vec<[f64; 2]>],
+    shares: &[Shares],
     edge: &[bool],
     margin_px: f64,
     optics: &Optics,
@@ -154,10 +162,13 @@ fn fit_all(
         .disks
         .par_iter()
         .zip(points)
+        .zip(shares)
         .zip(edge)
-        .map(|((&[x, y, r], points), &edge)| {
+        .map(|(((&[x, y, r], points), shares), &edge)| {
             (!edge)
-                .then(|| inversion::fit_disk(stress, (x, y, r), margin_px, points, optics))
+                .then(|| {
+                    inversion::fit_disk(stress, (x, y, r), margin_px, points, optics, &shares.sums)
+                })
                 .flatten()
         })
         .collect();
