@@ -150,7 +150,9 @@ fn four_parts_equal_four_hand_made_frames() {
         3,
     ));
     let d = whole.meta.domain;
-    let parts = subdomain::split(&whole, 4, SideRule::tolerance(1.5)).unwrap();
+    let parts = subdomain::split(&whole, 4, SideRule::tolerance(1.5))
+        .unwrap()
+        .systems;
     assert_eq!(parts.len(), 4);
     let (mx, my) = (0.5 * (d.x0 + d.x1), 0.5 * (d.y0 + d.y1));
     let p = &whole.particles;
@@ -283,7 +285,9 @@ fn wall_contacts_decide_which_sides_a_cluster_touches() {
     assert_eq!(spans(&by_tolerance), 1);
 
     // Cut in 2 at x = 5: the left part's left side is a wall, its right side a cut.
-    let parts = subdomain::split(&frame, 2, SideRule::DEFAULT).unwrap();
+    let parts = subdomain::split(&frame, 2, SideRule::DEFAULT)
+        .unwrap()
+        .systems;
     let lower_left = &parts[0];
     assert_eq!(lower_left.len(), 5);
     assert_eq!(
@@ -304,4 +308,28 @@ fn wall_contacts_decide_which_sides_a_cluster_touches() {
         "the wall rule on the outer side"
     );
     assert_eq!(spans(lower_right), 0);
+}
+
+/// A chain whose right half carries no force: cut into 2, the right part is left out and
+/// counted, the left one analysed; cut into 4 along x, two parts are left out.
+#[test]
+fn a_part_without_force_is_left_out_and_counted() {
+    let tuples: Vec<(f64, f64, f64)> = (0..10)
+        .map(|k| (0.5 + k as f64, 2.0, if k < 5 { 1.0 } else { 0.0 }))
+        .collect();
+    let contacts: Vec<(usize, usize)> = (0..9).map(|k| (k, k + 1)).collect();
+    let domain = Domain {
+        x0: 0.0,
+        y0: 0.0,
+        x1: 10.0,
+        y1: 1.0,
+    };
+    let frame = frame_of(&tuples, &contacts, domain);
+    let halves = subdomain::split(&frame, 2, SideRule::DEFAULT).unwrap();
+    assert_eq!(halves.without_force, 1);
+    assert_eq!(halves.systems.len(), 1);
+    assert_eq!(halves.systems[0].len(), 5);
+    let quarters = subdomain::split(&frame, 4, SideRule::DEFAULT).unwrap();
+    assert_eq!(quarters.without_force + quarters.systems.len(), 4);
+    assert!(quarters.without_force >= 2);
 }

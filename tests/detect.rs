@@ -682,3 +682,95 @@ fn auto_picks_the_picture_model_that_finds_the_disks() {
         );
     }
 }
+
+/// A compressed packing pictured at two packing fractions and detected with `--track`: every
+/// disk keeps its id from one picture to the next (the simulator's ids are the truth), and
+/// tracks are never swapped.
+#[test]
+fn track_keeps_each_disks_id_through_a_compression() {
+    let tmp = util::tempdir();
+    let runs = tmp.path().join("runs");
+    let out = util::run(&[
+        "simulate",
+        "--system",
+        "mono-frictional",
+        "--L",
+        "12",
+        "--realizations",
+        "1",
+        "--vc",
+        "0.002",
+        "--rho",
+        "0.84,0.86",
+        "--out",
+        runs.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    let rendered = tmp.path().join("rendered");
+    let out = util::run(&[
+        "render",
+        runs.to_str().unwrap(),
+        "--out",
+        rendered.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    let frames = ["rho0.840", "rho0.860"].map(|f| rendered.join("L12/r000").join(f));
+    let detected = tmp.path().join("detected");
+    let mut args = vec!["detect".to_string()];
+    args.extend(
+        frames
+            .iter()
+            .map(|f| f.join("bright.png").display().to_string()),
+    );
+    args.extend(
+        [
+            "--diameter-px",
+            "40",
+            "--track",
+            "--out",
+            detected.to_str().unwrap(),
+        ]
+        .map(String::from),
+    );
+    let out = util::run(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let (stdout, stderr) = util::text(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stdout.contains("linked the frames in this order"),
+        "{stdout}"
+    );
+    // Per frame: the simulator's id of each true disk → the track of the detected disk on it.
+    let tracks: Vec<std::collections::HashMap<String, String>> = frames
+        .iter()
+        .zip(["rho0.840", "rho0.860"])
+        .map(|(frame, name)| {
+            let truth = rows(&frame.join("truth/particles.csv"));
+            let found = rows(&detected.join(name).join("bright/particles.csv"));
+            let num = |row: &std::collections::HashMap<String, String>, k: &str| -> f64 {
+                row[k].parse().unwrap()
+            };
+            truth
+                .iter()
+                .filter_map(|t| {
+                    let f = found.iter().find(|f| {
+                        (num(f, "x") - num(t, "x")).hypot(num(f, "y") - num(t, "y"))
+                            < 0.25 * num(t, "r")
+                    })?;
+                    Some((t["id"].clone(), f["track"].clone()))
+                })
+                .collect()
+        })
+        .collect();
+    let truth = rows(&frames[0].join("truth/particles.csv")).len();
+    assert!(tracks[0].len() >= truth - 1 && tracks[1].len() >= truth - 1);
+    let kept = tracks[0]
+        .iter()
+        .filter(|(id, track)| tracks[1].get(*id) == Some(*track))
+        .count();
+    assert!(kept >= truth - 2, "{kept} of {truth} ids kept");
+    let swapped = tracks[0]
+        .iter()
+        .filter(|(id, track)| tracks[1].iter().any(|(i, t)| t == *track && i != *id))
+        .count();
+    assert_eq!(swapped, 0);
+}

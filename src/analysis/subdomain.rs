@@ -39,8 +39,18 @@ pub fn grid_for(parts: usize, domain: &Domain) -> (usize, usize) {
         .expect("1 divides every number")
 }
 
+/// The parts of a cut frame.
+#[derive(Debug)]
+pub struct Parts {
+    /// The parts that carry force, in the grid's order.
+    pub systems: Vec<Network>,
+    /// Parts left out because none of their particles carries force (or they hold none): a
+    /// loose corner of a packing below jamming has no force network to normalise.
+    pub without_force: usize,
+}
+
 /// Cuts `frame` into `parts` systems.
-pub fn split(frame: &Frame, parts: usize, rule: SideRule) -> Result<Vec<Network>, AnalysisError> {
+pub fn split(frame: &Frame, parts: usize, rule: SideRule) -> Result<Parts, AnalysisError> {
     if parts == 0 {
         return Err(AnalysisError::Empty(
             "a domain cannot be cut into 0 parts".into(),
@@ -101,13 +111,30 @@ pub fn split(frame: &Frame, parts: usize, rule: SideRule) -> Result<Vec<Network>
                 let mine: Vec<u8> = members[c].iter().map(|&k| flags[k]).collect();
                 net.take_wall_sides(&mine, outer);
             }
-            net.map_err(|e| AnalysisError::Part {
-                part: format!(
-                    "part {} of {parts} (column {cx}, row {cy} of {nx}×{ny})",
-                    c + 1
-                ),
-                source: Box::new(e),
-            })
+            net
         })
-        .collect()
+        .enumerate()
+        .try_fold(
+            Parts {
+                systems: Vec::new(),
+                without_force: 0,
+            },
+            |mut out, (c, net)| {
+                match net {
+                    Ok(net) => out.systems.push(net),
+                    Err(AnalysisError::Empty(_)) => out.without_force += 1,
+                    Err(e) => {
+                        let (cx, cy) = (c % nx, c / nx);
+                        return Err(AnalysisError::Part {
+                            part: format!(
+                                "part {} of {parts} (column {cx}, row {cy} of {nx}×{ny})",
+                                c + 1
+                            ),
+                            source: Box::new(e),
+                        });
+                    }
+                }
+                Ok(out)
+            },
+        )
 }

@@ -322,6 +322,104 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
     }
 }
 
+/// A series' reference: each frame's disks with their ids, frames in order (PeGS2's
+/// `particle_positions.txt`: frame, id, x, y, r, edge per row, no header).
+pub fn read_positions(path: &Path) -> Result<Vec<Vec<RefDisk>>, PhotoError> {
+    let (_, rows) = read_table(path)?;
+    let mut frames: std::collections::BTreeMap<i64, Vec<RefDisk>> = Default::default();
+    for (k, row) in rows.iter().enumerate() {
+        if row.len() < 5 {
+            return Err(read_error(
+                path,
+                format!(
+                    "row {}: {} fields, want frame, id, x, y, r",
+                    k + 1,
+                    row.len()
+                ),
+            ));
+        }
+        frames.entry(row[0] as i64).or_default().push(RefDisk {
+            x: row[2],
+            y: row[3],
+            r: row[4],
+            id: Some(row[1] as i64),
+            g2: None,
+            force: None,
+        });
+    }
+    Ok(frames.into_values().collect())
+}
+
+/// How well a series' ids are kept: of the links of the reference (a disk in two consecutive
+/// frames), those whose two disks we found with the same `track` id, and of our links between
+/// matched disks (one track in two consecutive frames), those that join one reference disk.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackScore {
+    /// Reference links.
+    pub links: usize,
+    /// Reference links kept by our tracks.
+    pub kept: usize,
+    /// Our links between matched disks.
+    pub ours: usize,
+    /// Our links that join one reference disk.
+    pub right: usize,
+}
+
+impl TrackScore {
+    /// The share of the reference's links kept.
+    pub fn recall(&self) -> f64 {
+        self.kept as f64 / self.links.max(1) as f64
+    }
+    /// The share of our links that are right.
+    pub fn precision(&self) -> f64 {
+        self.right as f64 / self.ours.max(1) as f64
+    }
+}
+
+/// Scores the `track` column of the detected `frames` against the reference's frames (in the
+/// same order).
+pub fn score_tracks(reference: &[Vec<RefDisk>], frames: &[Frame]) -> TrackScore {
+    // Per frame: reference id → our track id, for the matched disks.
+    let tracks: Vec<HashMap<i64, i64>> = reference
+        .iter()
+        .zip(frames)
+        .map(|(disks, frame)| {
+            let Some(track) = frame.particles.extra.iter().find(|c| c.name == "track") else {
+                return HashMap::new();
+            };
+            match_reference(disks, frame)
+                .iter()
+                .zip(disks)
+                .filter_map(|(m, d)| Some((d.id?, track.values[(*m)?] as i64)))
+                .collect()
+        })
+        .collect();
+    let mut score = TrackScore::default();
+    for (t, pair) in tracks.windows(2).enumerate() {
+        let ids = |k: usize| {
+            reference[k]
+                .iter()
+                .filter_map(|d| d.id)
+                .collect::<HashSet<_>>()
+        };
+        let (before, after) = (ids(t), ids(t + 1));
+        for id in before.intersection(&after) {
+            score.links += 1;
+            if let (Some(a), Some(b)) = (pair[0].get(id), pair[1].get(id)) {
+                score.kept += usize::from(a == b);
+            }
+        }
+        let by_track: HashMap<i64, i64> = pair[1].iter().map(|(&id, &tr)| (tr, id)).collect();
+        for (id, tr) in &pair[0] {
+            if let Some(other) = by_track.get(tr) {
+                score.ours += 1;
+                score.right += usize::from(other == id);
+            }
+        }
+    }
+    score
+}
+
 /// A floor: the least recall and precision each photo must keep.
 pub type Floor = HashMap<String, (f64, f64)>;
 
@@ -382,6 +480,57 @@ mod tests {
             contacts: Default::default(),
             walls: None,
         }
+    }
+
+    /// Three disks in two frames: one keeps its track, two swap theirs, and a fourth is missed
+    /// in the second frame.
+    #[test]
+    fn tracks_score_the_links_kept_and_the_links_right() {
+        let disk = |id, x| RefDisk {
+            x,
+            y: 100.0,
+            r: 20.0,
+            id: Some(id),
+            g2: None,
+            force: None,
+        };
+        let reference = vec![
+            vec![
+                disk(1, 100.0),
+                disk(2, 200.0),
+                disk(3, 300.0),
+                disk(4, 400.0),
+            ],
+            vec![
+                disk(1, 102.0),
+                disk(2, 202.0),
+                disk(3, 302.0),
+                disk(4, 402.0),
+            ],
+        ];
+        let with_tracks = |xs: &[f64], tracks: &[f64]| {
+            let mut f = frame(&xs.iter().map(|&x| (x, 100.0, 20.0)).collect::<Vec<_>>());
+            f.particles.extra.push(crate::frame::Column {
+                name: "track".into(),
+                values: tracks.to_vec(),
+            });
+            f
+        };
+        let frames = [
+            with_tracks(&[100.0, 200.0, 300.0, 400.0], &[0.0, 1.0, 2.0, 3.0]),
+            with_tracks(&[102.0, 202.0, 302.0], &[0.0, 2.0, 1.0]),
+        ];
+        let score = score_tracks(&reference, &frames);
+        assert_eq!(
+            score,
+            TrackScore {
+                links: 4,
+                kept: 1,
+                ours: 3,
+                right: 1
+            }
+        );
+        assert!((score.recall() - 0.25).abs() < 1e-12);
     }
 
     #[test]

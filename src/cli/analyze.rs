@@ -276,11 +276,21 @@ fn groups(
     let mut out = Vec::new();
     for &parts in &args.subdomains {
         let mut systems = Vec::new();
+        let mut without_force = 0;
         for k in 0..frames.len() {
-            systems.extend(
-                subdomain::split(&frames[k], parts, sides)
-                    .with_context(|| format!("{}: cut into {parts}", paths[k].display()))?,
+            let cut = subdomain::split(&frames[k], parts, sides)
+                .with_context(|| format!("{}: cut into {parts}", paths[k].display()))?;
+            systems.extend(cut.systems);
+            without_force += cut.without_force;
+        }
+        if without_force > 0 {
+            println!(
+                "cut into {parts}: {without_force} of {} parts carry no force and are left out",
+                parts * frames.len()
             );
+        }
+        if systems.is_empty() {
+            bail!("cut into {parts}: no part of any frame carries force");
         }
         out.push(SizeGroup {
             label: format!("1/{parts}"),

@@ -36,6 +36,48 @@ fn detect_args(image: &str, args: &str, out: &std::path::Path) -> anyhow::Result
     Ok(DetectArgs::from_arg_matches(&matches)?)
 }
 
+/// The series among the cases: the cases of a folder that holds a `particle_positions.txt`
+/// (PeGS2's tracking), detected as one series with `--track` in the order of their names and
+/// the first case's arguments, scored as `series:<folder>`.
+fn series(
+    args: &PhotosBench,
+    cases: &[photos::PhotoCase],
+    work: &std::path::Path,
+) -> anyhow::Result<Vec<(String, photos::TrackScore)>> {
+    let mut folders: std::collections::BTreeMap<PathBuf, Vec<&photos::PhotoCase>> =
+        Default::default();
+    for case in cases {
+        let folder = PathBuf::from(&case.image)
+            .parent()
+            .map(PathBuf::from)
+            .unwrap_or_default();
+        folders.entry(folder).or_default().push(case);
+    }
+    let mut scores = Vec::new();
+    for (folder, mut members) in folders {
+        let positions = args.dir.join(&folder).join("particle_positions.txt");
+        if members.len() < 2 || !positions.is_file() {
+            continue;
+        }
+        members.sort_by(|a, b| a.image.cmp(&b.image));
+        let reference = photos::read_positions(&positions)?;
+        let out = work.join(format!("series-{}", scores.len()));
+        let mut detect_args = detect_args(&members[0].image, &members[0].args, &out)?;
+        detect_args.images = members
+            .iter()
+            .map(|c| args.dir.join(&c.image).display().to_string())
+            .collect();
+        detect_args.track = true;
+        let frames = detect::run_series(&detect_args)?
+            .iter()
+            .map(|dir| Frame::read(dir))
+            .collect::<Result<Vec<_>, _>>()?;
+        let name = format!("series:{}", folder.display());
+        scores.push((name, photos::score_tracks(&reference, &frames)));
+    }
+    Ok(scores)
+}
+
 /// Runs the benchmark.
 pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
     let cases_path = args.dir.join("cases.csv");
@@ -116,6 +158,27 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
             }
             reached.push((case.name.clone(), score.recall, score.precision));
         }
+    }
+    for (name, score) in series(args, &cases, work.path())? {
+        println!(
+            "{:>18} {} of {} links kept (ids kept {:.3}), {} of our {} links right ({:.3})",
+            name,
+            score.kept,
+            score.links,
+            score.recall(),
+            score.right,
+            score.ours,
+            score.precision()
+        );
+        if let Some(f) = &floor {
+            let as_photo = PhotoScore {
+                recall: score.recall(),
+                precision: score.precision(),
+                ..PhotoScore::default()
+            };
+            below.extend(photos::below_floor(&name, &as_photo, f));
+        }
+        reached.push((name, score.recall(), score.precision()));
     }
     if let Some(path) = &args.write_floor {
         let mut text = String::from("name,recall,precision\n");

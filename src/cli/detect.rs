@@ -4,8 +4,9 @@ use super::output::OutputDir;
 use super::progress;
 use crate::detect::contacts::{self, ContactRule};
 use crate::detect::disks::{RadiusRange, Region};
+use crate::detect::track::{self, TrackSettings};
 use crate::detect::{overlay, DetectSettings, Found, PictureKind};
-use crate::frame::Domain;
+use crate::frame::{Column, Domain};
 use crate::picture::{self, Channel};
 use crate::pipeline::{self, Settings};
 use crate::stress::calibration::{Calibration, MeasureSettings};
@@ -95,6 +96,14 @@ pub struct DetectArgs {
     /// walls.csv get the fitted fn, ft.
     #[arg(long)]
     pub optics: Option<PathBuf>,
+    /// The pictures are one experiment's frames, in the order of their names: link each
+    /// frame's disks to the frames before it and write each disk's series-wide id as the
+    /// `track` column of particles.csv (`id` stays the frame's own numbering).
+    #[arg(long)]
+    pub track: bool,
+    /// With --track: the largest step of a disk from one frame to the next, in radii.
+    #[arg(long, default_value_t = TrackSettings::default().max_step, requires = "track")]
+    pub max_step: f64,
 }
 
 /// Parses "MIN:MAX".
@@ -321,6 +330,12 @@ fn output_names(pictures: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
     Ok(names)
 }
 
+/// One picture analysed, with the picture its disks were found on (for the overlay).
+struct Analysed {
+    analysed: pipeline::Analysed,
+    detect_on: picture::GreyImage,
+}
+
 /// Analyses one picture and writes its frame folder.
 fn process(
     polar: &Path,
@@ -330,6 +345,16 @@ fn process(
     settings: &Settings,
     inputs: &[PathBuf],
 ) -> anyhow::Result<(usize, usize)> {
+    write(&analyse(polar, bright, args, settings)?, target, inputs)
+}
+
+/// Analyses one picture.
+fn analyse(
+    polar: &Path,
+    bright: Option<&Path>,
+    args: &DetectArgs,
+    settings: &Settings,
+) -> anyhow::Result<Analysed> {
     let polar_image = picture::read(polar)?;
     let stress = picture::channel(&polar_image, args.stress_channel.unwrap_or(args.channel));
     let detect_on = match bright {
@@ -375,12 +400,21 @@ fn process(
     };
     let analysed = pipeline::analyse(&detect_on, &stress, bright.is_some(), settings, describe)
         .with_context(|| polar.display().to_string())?;
+    Ok(Analysed {
+        analysed,
+        detect_on,
+    })
+}
+
+/// Writes an analysed picture's frame folder; returns the numbers of disks and contacts.
+fn write(done: &Analysed, target: &Path, inputs: &[PathBuf]) -> anyhow::Result<(usize, usize)> {
+    let (analysed, detect_on) = (&done.analysed, &done.detect_on);
     let out = OutputDir::new(target, inputs, "detect")?;
     analysed.frame.write_files(out.path())?;
     let found = &analysed.found;
     write_rejected(&found.detection, &out.path().join("rejected.csv"))?;
     overlay::draw(
-        &detect_on,
+        detect_on,
         &found.detection,
         &found.contacts,
         &analysed.frame.meta.domain,
@@ -389,6 +423,30 @@ fn process(
     .context("cannot write overlay.png")?;
     out.commit()?;
     Ok((found.detection.disks.len(), found.contacts.len()))
+}
+
+/// Links the disks of the analysed frames, in their order (frames that failed are skipped),
+/// and adds each disk's series-wide id to its frame as the `track` column.
+fn add_tracks(frames: &mut [anyhow::Result<Analysed>], max_step: f64) {
+    let disks: Vec<Vec<[f64; 3]>> = frames
+        .iter()
+        .flatten()
+        .map(|a| {
+            let p = &a.analysed.frame.particles;
+            (0..p.len()).map(|k| [p.x[k], p.y[k], p.r[k]]).collect()
+        })
+        .collect();
+    let settings = TrackSettings {
+        max_step,
+        ..TrackSettings::default()
+    };
+    let ids = track::link(&disks, &settings);
+    for (a, ids) in frames.iter_mut().flatten().zip(ids) {
+        a.analysed.frame.particles.extra.push(Column {
+            name: "track".into(),
+            values: ids.into_iter().map(|id| id as f64).collect(),
+        });
+    }
 }
 
 /// Writes the circles left out, with the reason, as CSV (x, y, r in pixels).
@@ -434,9 +492,37 @@ pub fn run_one(args: &DetectArgs) -> anyhow::Result<PathBuf> {
     Ok(args.out.clone())
 }
 
+/// Runs `photonet detect --track` on the pictures of `args.images` (files, in that order,
+/// without bright-field partners) into `args.out/<stem>/`, quietly; returns the frames'
+/// folders.
+pub fn run_series(args: &DetectArgs) -> anyhow::Result<Vec<PathBuf>> {
+    let settings = args.settings()?;
+    let pictures: Vec<PathBuf> = args.images.iter().map(PathBuf::from).collect();
+    output::check_apart(&args.out, &pictures)?;
+    let names = output_names(&pictures)?;
+    let mut analysed: Vec<anyhow::Result<Analysed>> = pictures
+        .par_iter()
+        .map(|p| analyse(p, None, args, &settings))
+        .collect();
+    add_tracks(&mut analysed, args.max_step);
+    let mut dirs = Vec::new();
+    for (a, name) in analysed.into_iter().zip(names) {
+        let dir = args.out.join(name);
+        write(&a?, &dir, &pictures)?;
+        dirs.push(dir);
+    }
+    Ok(dirs)
+}
+
 /// Runs `photonet detect`.
 pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
     let settings = args.settings()?;
+    if !(args.max_step.is_finite() && args.max_step > 0.0) {
+        bail!(
+            "--max-step {} is not a positive number of radii",
+            args.max_step
+        );
+    }
     let mut failures: Vec<String> = Vec::new();
     // Each picture with its real path: the same file named twice (`a.png ./a.png`) is one.
     let mut pictures: Vec<(PathBuf, PathBuf)> = Vec::new();
@@ -489,23 +575,54 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
     output::check_apart(&args.out, &inputs)?;
     let names = output_names(&polar.iter().map(|p| p.0.clone()).collect::<Vec<_>>())?;
     let bar = progress::bar(polar.len(), "images");
-    let results: Vec<anyhow::Result<(usize, usize)>> = polar
-        .par_iter()
-        .zip(&names)
-        .map(|((p, b), name)| {
-            let r = process(
-                p,
-                b.as_deref(),
-                &args.out.join(name),
-                args,
-                &settings,
-                &inputs,
-            );
-            bar.inc(1);
-            r
-        })
-        .collect();
+    let results: Vec<anyhow::Result<(usize, usize)>> = if args.track {
+        // A series is linked before it is written: every frame is held until all are analysed.
+        let mut analysed: Vec<anyhow::Result<Analysed>> = polar
+            .par_iter()
+            .map(|(p, b)| {
+                let r = analyse(p, b.as_deref(), args, &settings);
+                bar.inc(1);
+                r
+            })
+            .collect();
+        add_tracks(&mut analysed, args.max_step);
+        analysed
+            .iter()
+            .zip(&names)
+            .map(|(a, name)| match a {
+                Ok(a) => write(a, &args.out.join(name), &inputs),
+                Err(e) => Err(anyhow::anyhow!("{}", super::error_text(e))),
+            })
+            .collect()
+    } else {
+        polar
+            .par_iter()
+            .zip(&names)
+            .map(|((p, b), name)| {
+                let r = process(
+                    p,
+                    b.as_deref(),
+                    &args.out.join(name),
+                    args,
+                    &settings,
+                    &inputs,
+                );
+                bar.inc(1);
+                r
+            })
+            .collect()
+    };
     bar.finish_and_clear();
+    if args.track {
+        println!(
+            "linked the frames in this order: {} (ids in the `track` column)",
+            polar
+                .iter()
+                .map(|p| p.0.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     let mut written = 0;
     for ((p, b), r) in polar.iter().zip(results) {
         match r {

@@ -12,6 +12,7 @@ pub mod disks;
 pub mod hough;
 pub mod overlay;
 pub mod refine;
+pub mod track;
 
 use crate::frame::{Domain, Wall};
 use crate::layout::ContactLayout;
