@@ -26,6 +26,14 @@ pub enum SystemName {
 }
 
 impl SystemName {
+    /// The four, in the paper's order.
+    pub(super) const ALL: [SystemName; 4] = [
+        SystemName::Reference,
+        SystemName::MonoFrictional,
+        SystemName::PolyFrictionless,
+        SystemName::MonoFrictionless,
+    ];
+
     /// The simulator's name of the system.
     pub(super) fn named(self) -> NamedSystem {
         match self {

@@ -158,12 +158,7 @@ impl StudyArgs {
 
     fn systems(&self) -> Vec<SystemName> {
         if self.systems.is_empty() {
-            vec![
-                SystemName::Reference,
-                SystemName::MonoFrictional,
-                SystemName::PolyFrictionless,
-                SystemName::MonoFrictionless,
-            ]
+            SystemName::ALL.to_vec()
         } else {
             self.systems.clone()
         }
@@ -382,7 +377,8 @@ pub fn run(args: &StudyArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `out/tables.md`: every system's table, with how it was computed.
+/// `out/<system>/table.md` for the systems of this run, and `out/tables.md`: every system's
+/// table found under `out` (this run's and earlier runs'), with how it was computed.
 fn write_tables(
     args: &StudyArgs,
     plan: &Plan,
@@ -406,8 +402,16 @@ fn write_tables(
         args.seed
     );
     for (system, rows) in tables {
-        md.push_str(&study::markdown(system.label(), rows));
-        md.push('\n');
+        let table = study::markdown(system.label(), rows);
+        let path = out.join(system.label()).join("table.md");
+        photonet_sim::output::write_file(&path, table.as_bytes())?;
+    }
+    for system in SystemName::ALL {
+        let path = out.join(system.label()).join("table.md");
+        if let Ok(table) = std::fs::read_to_string(&path) {
+            md.push_str(&table);
+            md.push('\n');
+        }
     }
     photonet_sim::output::write_file(&out.join("tables.md"), md.as_bytes())?;
     Ok(())
