@@ -532,9 +532,13 @@ fn the_study_writes_the_tables_in_batches_and_resumes() {
         md.contains("### reference") && md.contains("| 0.900 | 2 |"),
         "{md}"
     );
-    // Everything is there: a rerun simulates nothing.
+    // Everything is there: a rerun simulates nothing, and its first batch is analysed on the
+    // first batch's realizations only, not on all it finds.
+    let first_batch = out.join("reference/batches/table-r001.csv");
+    let before = std::fs::read_to_string(&first_batch).unwrap();
     let again = util::run(&args);
     let (stdout, _) = util::text(&again);
     assert!(again.status.success());
     assert!(stdout.contains("4 realizations in this shard: 4 already finished, 0 to run"));
+    assert_eq!(std::fs::read_to_string(&first_batch).unwrap(), before);
 }

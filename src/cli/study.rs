@@ -292,12 +292,19 @@ fn analyse_system(
     realizations: usize,
 ) -> anyhow::Result<Vec<Row>> {
     let dir = out.join(system.label());
-    let largest = format!("L{}", plan.sizes.last().expect("two sizes or more"));
+    // The batch's realizations only: a resumed run may find more of them on disk.
+    let batch = |l: usize| -> Vec<PathBuf> {
+        (0..realizations)
+            .map(|k| runs.join(format!("L{l}")).join(format!("r{k:03}")))
+            .collect()
+    };
+    let largest = batch(*plan.sizes.last().expect("two sizes or more"));
     let mut rows = Vec::new();
     for &rho in paper_rhos(system) {
         let name = format!("rho{rho:.3}");
         let by_size = AnalyzeArgs {
             rho: Some(rho),
+            frames: plan.sizes.iter().flat_map(|&l| batch(l)).collect(),
             ..AnalyzeArgs::with_defaults(runs.to_path_buf(), dir.join(&name))
         };
         let sizes: Report = analyze::run_quiet(&by_size)
@@ -306,7 +313,8 @@ fn analyse_system(
         let cut = AnalyzeArgs {
             rho: Some(rho),
             subdomains: PARTS.to_vec(),
-            ..AnalyzeArgs::with_defaults(runs.join(&largest), dir.join("subdomains").join(&name))
+            frames: largest.clone(),
+            ..AnalyzeArgs::with_defaults(runs.to_path_buf(), dir.join("subdomains").join(&name))
         };
         let parts = analyze::run_quiet(&cut)
             .with_context(|| format!("{}, ρ = {rho}, cut into parts", system.label()))?
