@@ -52,9 +52,10 @@ pub struct DetectArgs {
     /// Without it, or when the file is missing, the disks are found on the polarized picture.
     #[arg(long, value_name = "PATTERN")]
     pub bright: Option<String>,
-    /// What the detection picture shows: bright-field (disks bright, gaps dark), polarized
-    /// (dark background, disks glowing or fringed), or auto (guessed from its histogram;
-    /// bright-field when a --bright partner is used).
+    /// What the detection picture shows: bright-field (disks bright, gaps dark), light-field
+    /// (bright background, darker disks), polarized (dark background, disks glowing or
+    /// fringed), or auto (each model tried, the one finding the most disks kept and recorded in
+    /// frame.json; bright-field when a --bright partner is used).
     #[arg(long, value_enum, default_value_t = PictureKind::Auto)]
     pub picture: PictureKind,
     /// Only disks with centres inside this rectangle, pixels, as x0,y0,x1,y1 (it becomes the

@@ -44,7 +44,7 @@ value_enum!(ForceModel {
 });
 
 value_enum!(PictureKind {
-    Auto => "auto": "Guess from the histogram (bright-field for a --bright partner)",
+    Auto => "auto": "Try every model, keep the one that finds the most disks (bright-field for a --bright partner)",
     BrightField => "bright-field": "Disks bright, gaps dark",
     Polarized => "polarized": "Dark background; disks glow faintly or show fringes",
     LightField => "light-field": "Bright background, darker tinted or fringed disks (inverted, then as bright-field)",
