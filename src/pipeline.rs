@@ -67,8 +67,9 @@ fn column(name: &str, values: Vec<f64>) -> Column {
 }
 
 /// The frame of a detection with its forces: particles with `force` and the columns `g2`,
-/// `class`, `edge`, `support` (and `measure`, `saturated` when calibrated, `fitted` with
-/// optics); contacts with fn, ft and `cx`, `cy`, `g2`, `darkness`, `share_i`, `share_j`; wall
+/// `class`, `edge`, `support` (and `measure`, `saturated` when calibrated, `fitted` and
+/// `fit_rms` with optics); contacts with fn, ft and `cx`, `cy`, `g2`, `darkness`, `share_i`,
+/// `share_j` (and `fn_i`, `fn_j`, each disk's own fit of fn, with optics); wall
 /// contacts; frame.json with `describe`, the area fraction, how contact forces were obtained
 /// and the rejected circles.
 pub fn assemble(found: &Found, forces: &Forces, describe: Map<String, Value>) -> Frame {
@@ -135,6 +136,12 @@ pub fn assemble(found: &Found, forces: &Forces, describe: Map<String, Value>) ->
             "fitted",
             fits.iter().map(|f| f64::from(f.is_some())).collect(),
         ));
+        particles.extra.push(column(
+            "fit_rms",
+            fits.iter()
+                .map(|f| f.as_ref().map_or(0.0, |f| f.rms))
+                .collect(),
+        ));
     }
 
     let found_contacts = &found.contacts;
@@ -153,6 +160,12 @@ pub fn assemble(found: &Found, forces: &Forces, describe: Map<String, Value>) ->
         column("share_i", forces.pair_shares.iter().map(|s| s[0]).collect()),
         column("share_j", forces.pair_shares.iter().map(|s| s[1]).collect()),
     ];
+    if forces.fits.is_some() {
+        contacts.extra.extend([
+            column("fn_i", forces.pair_sides.iter().map(|s| s[0]).collect()),
+            column("fn_j", forces.pair_sides.iter().map(|s| s[1]).collect()),
+        ]);
+    }
 
     let mut walls = WallContacts::default();
     for (&(k, wall), load) in found.walls.iter().zip(&forces.wall_loads) {

@@ -487,6 +487,26 @@ fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
     assert!(a.len() > c.len() * 9 / 10);
     let contacts = photonet::stress::calibration::spearman(&a, &b);
     assert!(contacts > 0.9, "contact forces rank at {contacts}");
+    // Either disk's fit of a contact gives its fn (Newton's third law): contacts.csv has both,
+    // and where both disks were fitted they agree (median relative difference 0.004 measured;
+    // the real-photo target is 20%).
+    let side = |name: &str| &c.extra.iter().find(|col| col.name == name).unwrap().values;
+    let (fn_i, fn_j) = (side("fn_i"), side("fn_j"));
+    let mut differences: Vec<f64> = (0..c.len())
+        .filter(|&k| fitted[c.i[k]] == 1.0 && fitted[c.j[k]] == 1.0)
+        .filter(|&k| fn_i[k] + fn_j[k] > 0.0)
+        .map(|k| 2.0 * (fn_i[k] - fn_j[k]).abs() / (fn_i[k] + fn_j[k]))
+        .collect();
+    differences.sort_by(f64::total_cmp);
+    let median = differences[differences.len() / 2];
+    assert!(median < 0.05, "both sides differ by {median} (median)");
+    let rms = &p
+        .extra
+        .iter()
+        .find(|col| col.name == "fit_rms")
+        .unwrap()
+        .values;
+    assert!((0..p.len()).all(|k| (fitted[k] == 1.0) == (rms[k] > 0.0)));
     // The fitted forces are forces: their scale is the truth's.
     let ratio = fit_f.iter().sum::<f64>() / true_f.iter().sum::<f64>();
     assert!((ratio - 1.0).abs() < 0.1, "fitted / true = {ratio}");

@@ -61,6 +61,9 @@ pub struct Forces {
     /// Each pair's (fn, ft): the means of its two disks' fits (the one fit where only one disk
     /// was fitted, 0 where none), in the frame's convention of the tangent; 0 without optics.
     pub pair_loads: Vec<[f64; 2]>,
+    /// Each pair's fn as fitted on each of its two disks (i's, j's; 0 where that disk was not
+    /// fitted): Newton's third law makes them equal, so they measure the fit's consistency.
+    pub pair_sides: Vec<[f64; 2]>,
     /// Each wall contact's (fn, ft) from its disk's fit; 0 without.
     pub wall_loads: Vec<[f64; 2]>,
     /// Each disk's force: the fitted total normal force with optics (0 where no fit), else the
@@ -117,9 +120,10 @@ pub fn measure(
         .iter()
         .map(|s| [s[0].unwrap_or(0.0), s[1].unwrap_or(0.0)])
         .collect();
-    let (pair_loads, wall_loads) = match &fits {
+    let (pair_loads, pair_sides, wall_loads) = match &fits {
         Some(fits) => contact_loads(layout, fits),
         None => (
+            vec![[0.0; 2]; layout.pairs.len()],
             vec![[0.0; 2]; layout.pairs.len()],
             vec![[0.0; 2]; layout.walls.len()],
         ),
@@ -139,6 +143,7 @@ pub fn measure(
         fits,
         pair_shares,
         pair_loads,
+        pair_sides,
         wall_loads,
         force,
     }
@@ -220,13 +225,14 @@ fn refit_from_neighbours(
         .collect()
 }
 
+/// Pairs' (fn, ft), pairs' fn on either side, wall contacts' (fn, ft).
+type ContactLoads = (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<[f64; 2]>);
+
 /// Each pair's and wall contact's (fn, ft) from the disks' fits: a pair's are the means of its
 /// two disks' fits (the one fit where only one was fitted, 0 where none), a wall contact's its
-/// disk's. The frame's tangent of a contact is minus the fit's t̂ (see [`inversion`]).
-fn contact_loads(
-    layout: &ContactLayout,
-    fits: &[Option<DiskFit>],
-) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+/// disk's; and each pair's fn on either side. The frame's tangent of a contact is minus the
+/// fit's t̂ (see [`inversion`]).
+fn contact_loads(layout: &ContactLayout, fits: &[Option<DiskFit>]) -> ContactLoads {
     let loads: Vec<Vec<[f64; 2]>> = fits
         .iter()
         .map(|f| match f {
@@ -241,6 +247,10 @@ fn contact_loads(
         .collect();
     let lists: Vec<&[[f64; 2]]> = loads.iter().map(Vec::as_slice).collect();
     let (pairs, walls) = layout.by_contact(&lists);
+    let sides = pairs
+        .iter()
+        .map(|s| s.map(|side| side.map_or(0.0, |v| v[0])))
+        .collect();
     let pairs = pairs
         .iter()
         .map(|sides| {
@@ -256,5 +266,5 @@ fn contact_loads(
         })
         .collect();
     let walls = walls.iter().map(|w| w.unwrap_or([0.0; 2])).collect();
-    (pairs, walls)
+    (pairs, sides, walls)
 }
