@@ -369,18 +369,25 @@ pub fn fit_disk(
         }
         p
     };
-    // Two uniform and two shaped starts; where none fits to within RETRY_RMS, the ladder of
-    // both kinds fitted first to the smoothed picture, whose coarser fringes leave fewer false
+    // Two shaped starts, then, where neither fits to within RETRY_RMS, two uniform ones; where
+    // none does, the ladder of both kinds fitted first to the smoothed picture, whose coarser fringes leave fewer false
     // minima, then to the picture itself.
     let targets = model.targets.len() as f64;
     let best = |fits: Vec<(Vec<f64>, f64)>| fits.into_iter().min_by(|a, b| a.1.total_cmp(&b.1));
-    let (mut p, mut cost) = best(
-        QUICK_STARTS
-            .iter()
-            .flat_map(|&load| [uniform(load), shaped(load)])
-            .map(|start| minimise(&model, start))
-            .collect(),
-    )?;
+    let quick = |start: &dyn Fn(f64) -> Vec<f64>| {
+        best(
+            QUICK_STARTS
+                .iter()
+                .map(|&load| minimise(&model, start(load)))
+                .collect(),
+        )
+    };
+    let (mut p, mut cost) = quick(&shaped)?;
+    if (cost / targets).sqrt() > RETRY_RMS {
+        if let Some((q, c)) = quick(&uniform).filter(|(_, c)| *c < cost) {
+            (p, cost) = (q, c);
+        }
+    }
     if (cost / targets).sqrt() > RETRY_RMS {
         let coarse = Model::new(image, (x, y, radius), margin, points, optics, SMOOTHING_PX)?;
         let ladder = STARTS
