@@ -239,6 +239,20 @@ fn wall_pressure_is_wall_force_per_perimeter_length() {
     );
 }
 
+/// A chain of 10 touching unit disks along y = 2 across a box 10 × 4, disk k carrying
+/// `force(k)`.
+fn chain(force: impl Fn(usize) -> f64) -> Frame {
+    let tuples: Vec<(f64, f64, f64)> = (0..10).map(|k| (0.5 + k as f64, 2.0, force(k))).collect();
+    let contacts: Vec<(usize, usize)> = (0..9).map(|k| (k, k + 1)).collect();
+    let domain = Domain {
+        x0: 0.0,
+        y0: 0.0,
+        x1: 10.0,
+        y1: 4.0,
+    };
+    frame_of(&tuples, &contacts, domain)
+}
+
 /// A chain of 10 unit disks across a box 10 wide: its end disks lie at both side walls, but
 /// only the left one presses on its wall. By the wall rule the chain touches the left side only
 /// and does not percolate; by the tolerance it spans; a frame without walls falls back to the
@@ -247,15 +261,7 @@ fn wall_pressure_is_wall_force_per_perimeter_length() {
 fn wall_contacts_decide_which_sides_a_cluster_touches() {
     use photonet::analysis::network::side;
     use photonet::frame::{Wall, WallContacts};
-    let tuples: Vec<(f64, f64, f64)> = (0..10).map(|k| (0.5 + k as f64, 2.0, 1.0)).collect();
-    let contacts: Vec<(usize, usize)> = (0..9).map(|k| (k, k + 1)).collect();
-    let domain = Domain {
-        x0: 0.0,
-        y0: 0.0,
-        x1: 10.0,
-        y1: 4.0,
-    };
-    let mut frame = frame_of(&tuples, &contacts, domain);
+    let mut frame = chain(|_| 1.0);
     let levels = Levels::default();
     let spans = |net: &Network| sweep::sweep(net, &levels, SpanRule::X)[0].spanning;
 
@@ -314,17 +320,7 @@ fn wall_contacts_decide_which_sides_a_cluster_touches() {
 /// counted, the left one analysed; cut into 4 along x, two parts are left out.
 #[test]
 fn a_part_without_force_is_left_out_and_counted() {
-    let tuples: Vec<(f64, f64, f64)> = (0..10)
-        .map(|k| (0.5 + k as f64, 2.0, if k < 5 { 1.0 } else { 0.0 }))
-        .collect();
-    let contacts: Vec<(usize, usize)> = (0..9).map(|k| (k, k + 1)).collect();
-    let domain = Domain {
-        x0: 0.0,
-        y0: 0.0,
-        x1: 10.0,
-        y1: 1.0,
-    };
-    let frame = frame_of(&tuples, &contacts, domain);
+    let frame = chain(|k| if k < 5 { 1.0 } else { 0.0 });
     let halves = subdomain::split(&frame, 2, SideRule::DEFAULT).unwrap();
     assert_eq!(halves.without_force, 1);
     assert_eq!(halves.systems.len(), 1);

@@ -84,6 +84,12 @@ fn at_20_px_per_diameter_disks_and_contacts_are_found_and_g2_ranks_the_forces() 
 /// Simulates a small packing and renders it (colour and 16-bit too) under `root`; returns the
 /// rendered folder.
 fn rendered(root: &Path) -> std::path::PathBuf {
+    pictured(root, "0.86", &["--color", "--bits", "16"]).join("rho0.860")
+}
+
+/// One mono-frictional L = 12 packing compressed to the packing fractions `rho` (a list) and
+/// rendered with `render_flags`: the rendered realization's folder (one folder per ρ).
+fn pictured(root: &Path, rho: &str, render_flags: &[&str]) -> std::path::PathBuf {
     let runs = root.join("runs");
     let out = util::run(&[
         "simulate",
@@ -96,23 +102,22 @@ fn rendered(root: &Path) -> std::path::PathBuf {
         "--vc",
         "0.002",
         "--rho",
-        "0.86",
+        rho,
         "--out",
         runs.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", util::text(&out).1);
     let rendered = root.join("rendered");
-    let out = util::run(&[
+    let mut args = vec![
         "render",
         runs.to_str().unwrap(),
         "--out",
         rendered.to_str().unwrap(),
-        "--color",
-        "--bits",
-        "16",
-    ]);
+    ];
+    args.extend_from_slice(render_flags);
+    let out = util::run(&args);
     assert!(out.status.success(), "{}", util::text(&out).1);
-    rendered.join("L12/r000/rho0.860")
+    rendered.join("L12/r000")
 }
 
 /// `out` failed with a message naming `file` and `problem`, and nothing was written to `dir`.
@@ -709,32 +714,8 @@ fn auto_picks_the_picture_model_that_finds_the_disks() {
 #[test]
 fn track_keeps_each_disks_id_through_a_compression() {
     let tmp = util::tempdir();
-    let runs = tmp.path().join("runs");
-    let out = util::run(&[
-        "simulate",
-        "--system",
-        "mono-frictional",
-        "--L",
-        "12",
-        "--realizations",
-        "1",
-        "--vc",
-        "0.002",
-        "--rho",
-        "0.84,0.86",
-        "--out",
-        runs.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", util::text(&out).1);
-    let rendered = tmp.path().join("rendered");
-    let out = util::run(&[
-        "render",
-        runs.to_str().unwrap(),
-        "--out",
-        rendered.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", util::text(&out).1);
-    let frames = ["rho0.840", "rho0.860"].map(|f| rendered.join("L12/r000").join(f));
+    let realization = pictured(tmp.path(), "0.84,0.86", &[]);
+    let frames = ["rho0.840", "rho0.860"].map(|f| realization.join(f));
     let detected = tmp.path().join("detected");
     let mut args = vec!["detect".to_string()];
     args.extend(

@@ -14,6 +14,7 @@ use crate::stress::inversion::Optics;
 use crate::stress::StressSettings;
 use anyhow::{bail, Context};
 use clap::Args;
+use indicatif::ProgressBar;
 use photonet_sim::output;
 use rayon::prelude::*;
 use serde_json::json;
@@ -501,11 +502,9 @@ pub fn run_series(args: &DetectArgs) -> anyhow::Result<Vec<PathBuf>> {
     let pictures: Vec<PathBuf> = args.images.iter().map(PathBuf::from).collect();
     output::check_apart(&args.out, &pictures)?;
     let names = output_names(&pictures)?;
-    let mut analysed: Vec<anyhow::Result<Analysed>> = pictures
-        .par_iter()
-        .map(|p| analyse(p, None, args, &settings))
-        .collect();
-    add_tracks(&mut analysed, args.max_step);
+    let series: Vec<(PathBuf, Option<PathBuf>)> =
+        pictures.iter().map(|p| (p.clone(), None)).collect();
+    let analysed = analyse_series(&series, args, &settings, &ProgressBar::hidden());
     let mut dirs = Vec::new();
     for (a, name) in analysed.into_iter().zip(names) {
         let dir = args.out.join(name);
@@ -513,6 +512,26 @@ pub fn run_series(args: &DetectArgs) -> anyhow::Result<Vec<PathBuf>> {
         dirs.push(dir);
     }
     Ok(dirs)
+}
+
+/// Analyses the pictures of a series (each with its bright-field partner, if any) and links
+/// their disks ([`add_tracks`]): every frame is held until all are analysed.
+fn analyse_series(
+    pictures: &[(PathBuf, Option<PathBuf>)],
+    args: &DetectArgs,
+    settings: &Settings,
+    bar: &ProgressBar,
+) -> Vec<anyhow::Result<Analysed>> {
+    let mut analysed: Vec<anyhow::Result<Analysed>> = pictures
+        .par_iter()
+        .map(|(p, b)| {
+            let r = analyse(p, b.as_deref(), args, settings);
+            bar.inc(1);
+            r
+        })
+        .collect();
+    add_tracks(&mut analysed, args.max_step);
+    analysed
 }
 
 /// Runs `photonet detect`.
@@ -577,23 +596,10 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
     let names = output_names(&polar.iter().map(|p| p.0.clone()).collect::<Vec<_>>())?;
     let bar = progress::bar(polar.len(), "images");
     let results: Vec<anyhow::Result<(usize, usize)>> = if args.track {
-        // A series is linked before it is written: every frame is held until all are analysed.
-        let mut analysed: Vec<anyhow::Result<Analysed>> = polar
-            .par_iter()
-            .map(|(p, b)| {
-                let r = analyse(p, b.as_deref(), args, &settings);
-                bar.inc(1);
-                r
-            })
-            .collect();
-        add_tracks(&mut analysed, args.max_step);
-        analysed
-            .iter()
+        analyse_series(&polar, args, &settings, &bar)
+            .into_iter()
             .zip(&names)
-            .map(|(a, name)| match a {
-                Ok(a) => write(a, &args.out.join(name), &inputs),
-                Err(e) => Err(anyhow::anyhow!("{}", super::error_text(e))),
-            })
+            .map(|(a, name)| a.and_then(|a| write(&a, &args.out.join(name), &inputs)))
             .collect()
     } else {
         polar

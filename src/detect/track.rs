@@ -6,10 +6,10 @@
 //! other's nearest within the gate, a step of at most [`TrackSettings::max_step`] radii with
 //! radii within [`TrackSettings::radius_tolerance`] (the gate grows with the frames a track
 //! has missed); a track not seen for more than [`TrackSettings::memory`] frames is closed, so
-//! that a disk missed in one frame gets its id back in the next. Mutual nearest neighbours are the standard linking of dense granular
-//! packings, where a disk moves a small fraction of its radius between frames while its
-//! neighbours stay a diameter away; a global assignment would only matter for steps of the
-//! order of the spacing.
+//! that a disk missed in one frame gets its id back in the next. Mutual nearest neighbours
+//! are the standard linking of dense granular packings, where a disk moves a small fraction
+//! of its radius between frames while its neighbours stay a diameter away; a global
+//! assignment would only matter for steps of the order of the spacing.
 
 use crate::spatial::pairs_within;
 
@@ -91,22 +91,18 @@ pub fn link(frames: &[Vec<[f64; 3]>], settings: &TrackSettings) -> Vec<Vec<u64>>
         let mut frame_ids = Vec::with_capacity(disks.len());
         for (d, disk) in disks.iter().enumerate() {
             let (_, a) = nearest_track[d];
-            let k = if a != usize::MAX && nearest_disk[a].1 == d {
-                open[a]
-            } else {
-                tracks.push(Track {
-                    x: 0.0,
-                    y: 0.0,
-                    r: 0.0,
-                    last_seen: t,
-                });
-                tracks.len() - 1
-            };
-            tracks[k] = Track {
+            let here = Track {
                 x: disk[0],
                 y: disk[1],
                 r: disk[2],
                 last_seen: t,
+            };
+            let k = if a != usize::MAX && nearest_disk[a].1 == d {
+                tracks[open[a]] = here;
+                open[a]
+            } else {
+                tracks.push(here);
+                tracks.len() - 1
             };
             frame_ids.push(k as u64);
         }

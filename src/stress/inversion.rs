@@ -12,14 +12,14 @@
 //! outside; a pixel averages its supersample² points, and the Gaussian point-spread function
 //! blurs the pixels. The forces f_n ≥ 0, f_t and g ∈ [`GAIN_RANGE`] minimise
 //! Σ (I_model − I_image)² over the pixels within R − margin of the centre: Levenberg–Marquardt
-//! with the exact Jacobian from uniform starting loads and from loads shaped like the contacts'
-//! G² shares. The sin² makes the fit multimodal (from loads of the wrong shape a fit of a few
-//! fringes falls into a false minimum even at the right total: the basin is about ±15% of each
-//! load wide), so a fit that stays poor is redone from a ladder of loads, each fitted first to the picture and
-//! model blurred further (coarser fringes, fewer false minima), and then ([`refit`]) from its
-//! neighbours' fits of the contacts they share. Written here because no Rust
-//! crate does photoelastic inversion, and these bounded 3–20 parameter problems need only
-//! nalgebra's Cholesky solve.
+//! with the exact Jacobian, from loads shaped like the contacts' G² shares and, where those
+//! fit poorly, from uniform loads. The sin² makes the fit multimodal (from loads of the wrong
+//! shape a fit of a few fringes falls into a false minimum even at the right total: the basin
+//! is about ±15% of each load wide), so a fit that stays poor is redone from a ladder of loads,
+//! each fitted first to the picture and model blurred further (coarser fringes, fewer false
+//! minima), and then ([`refit`]) from its neighbours' fits of the contacts they share. Written
+//! here because no Rust crate does photoelastic inversion, and these bounded 3–20 parameter
+//! problems need only nalgebra's Cholesky solve.
 
 use crate::picture::GreyImage;
 use nalgebra::{DMatrix, DVector};
@@ -250,9 +250,9 @@ const SMOOTHING_PX: f64 = 1.5;
 pub const GAIN_RANGE: [f64; 2] = [0.7, 1.4];
 
 /// The exponent that turns a contact's G² share S_c into its part of a shaped start's load,
-/// S_c^2 / Σ S^2: chosen on a rendered packing at 40 px/d and 1.5 fringes, where 2 left 56 of
-/// 451 single-disk fits more than 20% off, against 69 for 1, 74 for 0.5 and 118 with uniform
-/// starts alone.
+/// S_c^2 / Σ S^2: chosen on a rendered packing at 40 px/d and 1.5 fringes, where (beside
+/// uniform starts) 2 left 56 of 451 single-disk fits more than 20% off, against 57 for 1.5, 69
+/// for 1, 74 for 0.5 and 118 with uniform starts alone.
 const SHARE_EXPONENT: f64 = 2.0;
 
 /// Iterations of [`minimise`] at most: a fit from a good start converges in 5–20.
@@ -329,8 +329,8 @@ fn minimise(model: &Model, start: Vec<f64>) -> (Vec<f64>, f64) {
 }
 
 /// Fits the loads of the disk of radius `radius` at (x, y) (pixels) on `image`, one per
-/// contact point, over its pixels within `radius − margin`, from uniform loads and from loads
-/// shaped like the contacts' G² `shares` (one per point, else unused); `None` for a disk
+/// contact point, over its pixels within `radius − margin`, from loads shaped like the
+/// contacts' G² `shares` (one per point, else unused) and from uniform loads; `None` for a disk
 /// without contacts, without pixels, or too near the image's edge for its blurred model.
 pub fn fit_disk(
     image: &GreyImage,
@@ -370,8 +370,8 @@ pub fn fit_disk(
         p
     };
     // Two shaped starts, then, where neither fits to within RETRY_RMS, two uniform ones; where
-    // none does, the ladder of both kinds fitted first to the smoothed picture, whose coarser fringes leave fewer false
-    // minima, then to the picture itself.
+    // none does, the ladder of both kinds fitted first to the smoothed picture, whose coarser
+    // fringes leave fewer false minima, then to the picture itself.
     let targets = model.targets.len() as f64;
     let best = |fits: Vec<(Vec<f64>, f64)>| fits.into_iter().min_by(|a, b| a.1.total_cmp(&b.1));
     let quick = |start: &dyn Fn(f64) -> Vec<f64>| {

@@ -153,7 +153,8 @@ pub fn measure(
 const NEIGHBOUR_PASSES: usize = 3;
 
 /// Fits every disk's contact forces on `stress` (none for disks cut by the picture's edge),
-/// starting from uniform loads and from loads shaped like its G² `shares`, then refits the poorly fitted ones from their neighbours, [`NEIGHBOUR_PASSES`] times.
+/// starting from loads shaped like its G² `shares` and from uniform loads, then refits the
+/// poorly fitted ones from their neighbours, [`NEIGHBOUR_PASSES`] times.
 fn fit_all(
     stress: &GreyImage,
     layout: &ContactLayout,
