@@ -74,6 +74,8 @@ struct Model<'a> {
     targets: Vec<(usize, f64)>,
     /// Normalized 1D Gaussian kernel of the point-spread function, radius `kernel.len() / 2`.
     kernel: Vec<f64>,
+    /// Patch pixels whose blur along the rows the targets' blur down the columns reads.
+    across: Vec<usize>,
 }
 
 /// The normalized point-spread function of standard deviation `sigma` pixels.
@@ -125,6 +127,14 @@ impl<'a> Model<'a> {
         if targets.is_empty() || points.is_empty() {
             return None;
         }
+        let reach = kernel.len() / 2;
+        let mut needed = vec![false; cols * rows];
+        for &(k, _) in &targets {
+            for a in 0..kernel.len() {
+                needed[k + a * cols - reach * cols] = true;
+            }
+        }
+        let across = (0..cols * rows).filter(|&k| needed[k]).collect();
         // One prepared disk per unit load: inward normal, then tangential, for each contact.
         let unit: Vec<_> = points
             .iter()
@@ -172,6 +182,7 @@ impl<'a> Model<'a> {
             outside,
             targets,
             kernel,
+            across,
         })
     }
 
@@ -182,9 +193,9 @@ impl<'a> Model<'a> {
         let params = p.len();
         let gain = p[params - 1];
         let weight = 1.0 / (o.supersample * o.supersample) as f64;
-        // Per pixel: the unblurred intensity and its derivatives.
-        let mut value = vec![0.0; self.pixels];
-        let mut grad = vec![0.0; self.pixels * params];
+        // Per pixel: the derivatives of the unblurred intensity, then the intensity itself.
+        let width = params + 1;
+        let mut field = vec![0.0; self.pixels * width];
         for (k, basis) in &self.inside {
             let mut s = [0.0; 3];
             for (b, &f) in basis.iter().zip(p) {
@@ -194,13 +205,13 @@ impl<'a> Model<'a> {
             }
             let diff = principal_difference(s);
             let n = o.fringe_order(diff);
-            let level = o.level(n);
-            value[*k] += weight * gain * level;
-            let g = &mut grad[k * params..(k + 1) * params];
+            let (level, slope) = o.level_and_slope(n);
+            let g = &mut field[k * width..(k + 1) * width];
+            g[params] += weight * gain * level;
             g[params - 1] += weight * level;
             if diff > 0.0 {
                 // dI/dN · dN/dσ along each unit load.
-                let scale = weight * gain * o.level_slope(n) / (o.fringe_value * diff);
+                let scale = weight * gain * slope / (o.fringe_value * diff);
                 for (gi, b) in g.iter_mut().zip(basis) {
                     *gi += scale * ((s[0] - s[1]) * (b[0] - b[1]) + 4.0 * s[2] * b[2]);
                 }
@@ -208,29 +219,41 @@ impl<'a> Model<'a> {
         }
         for (k, &count) in self.outside.iter().enumerate() {
             let level = weight * count * o.background;
-            value[k] += gain * level;
-            grad[k * params + params - 1] += level;
+            field[k * width + params] += gain * level;
+            field[k * width + params - 1] += level;
         }
-        // Blur at the targets only: a target is never within the kernel's reach of the
-        // patch's edge.
+        // The Gaussian blur is separable: along the rows where the targets' blur down the
+        // columns reads, then down the columns at the targets only. No target is within the
+        // kernel's reach of the patch's edge.
         let reach = self.kernel.len() / 2;
-        let mut residual = DVector::zeros(self.targets.len());
-        let mut jac = DMatrix::zeros(self.targets.len(), params);
-        for (t, &(k, observed)) in self.targets.iter().enumerate() {
-            let (row, col) = (k / self.cols, k % self.cols);
-            let mut v = 0.0;
-            for (a, wa) in self.kernel.iter().enumerate() {
-                for (b, wb) in self.kernel.iter().enumerate() {
-                    let q = (row + a - reach) * self.cols + (col + b - reach);
-                    let w = wa * wb;
-                    v += w * value[q];
-                    for (j, gq) in grad[q * params..(q + 1) * params].iter().enumerate() {
-                        jac[(t, j)] += w * gq;
-                    }
+        let mut rows_blurred = vec![0.0; self.pixels * width];
+        for &q in &self.across {
+            let out = &mut rows_blurred[q * width..(q + 1) * width];
+            for (b, wb) in self.kernel.iter().enumerate() {
+                let src = q + b - reach;
+                for (o, v) in out.iter_mut().zip(&field[src * width..(src + 1) * width]) {
+                    *o += wb * v;
                 }
             }
-            residual[t] = v - observed;
         }
+        let mut residual = DVector::zeros(self.targets.len());
+        let mut by_rows = vec![0.0; self.targets.len() * params];
+        let mut blurred = vec![0.0; width];
+        for (t, &(k, observed)) in self.targets.iter().enumerate() {
+            blurred.fill(0.0);
+            for (a, wa) in self.kernel.iter().enumerate() {
+                let src = k + a * self.cols - reach * self.cols;
+                for (o, v) in blurred
+                    .iter_mut()
+                    .zip(&rows_blurred[src * width..(src + 1) * width])
+                {
+                    *o += wa * v;
+                }
+            }
+            residual[t] = blurred[params] - observed;
+            by_rows[t * params..(t + 1) * params].copy_from_slice(&blurred[..params]);
+        }
+        let jac = DMatrix::from_row_slice(self.targets.len(), params, &by_rows);
         (residual, jac)
     }
 }

@@ -90,13 +90,18 @@ impl Optics {
         self.light_leak + self.intensity * self.phase(order)
     }
 
-    /// dI/dN = ± I₀ π sin(2π N) (+ in a dark field), per fringe.
-    pub fn level_slope(&self, order: f64) -> f64 {
-        let sign = match self.polariscope {
-            Polariscope::DarkField => 1.0,
-            Polariscope::BrightField => -1.0,
+    /// The level I(N) and its slope dI/dN = ± I₀ π sin(2π N) (+ in a dark field, per fringe),
+    /// from one sin_cos (the force fit's hot path).
+    pub fn level_and_slope(&self, order: f64) -> (f64, f64) {
+        let (s, c) = (PI * order).sin_cos();
+        let (phase, sign) = match self.polariscope {
+            Polariscope::DarkField => (s * s, 1.0),
+            Polariscope::BrightField => (1.0 - s * s, -1.0),
         };
-        sign * self.intensity * PI * (2.0 * PI * order).sin()
+        (
+            self.light_leak + self.intensity * phase,
+            sign * self.intensity * PI * 2.0 * s * c,
+        )
     }
 
     /// Checks every field; the message names it.
@@ -177,7 +182,9 @@ mod tests {
             for o in [dark, bright] {
                 let h = 1e-6;
                 let numeric = (o.level(n + h) - o.level(n - h)) / (2.0 * h);
-                assert!((numeric - o.level_slope(n)).abs() < 1e-6, "{n}");
+                let (level, slope) = o.level_and_slope(n);
+                assert!((level - o.level(n)).abs() < 1e-12, "{n}");
+                assert!((numeric - slope).abs() < 1e-6, "{n}");
             }
         }
         assert_eq!(dark.level(0.0), 0.05, "unloaded disks leak only");
