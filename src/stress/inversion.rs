@@ -425,8 +425,8 @@ pub fn fit_disk(
     Some(DiskFit::new(&p, (cost / targets).sqrt()))
 }
 
-/// Fits the disk again from the normal loads `start` (one per contact point), directly and
-/// through the smoothed picture first, and keeps `previous` unless the new fit is better: where
+/// Fits the disk again from each of `starts` (one (f_n, f_t) per contact point), directly and
+/// through the smoothed picture first, and keeps `previous` unless a new fit is better: where
 /// none of a disk's own starts found the right minimum, its neighbours' fits of the contacts it
 /// shares with them (Newton's third law) start it near it.
 pub fn refit(
@@ -435,31 +435,31 @@ pub fn refit(
     margin: f64,
     points: &[[f64; 2]],
     optics: &Optics,
-    start: &[f64],
+    starts: &[Vec<[f64; 2]>],
     previous: DiskFit,
 ) -> DiskFit {
     let Some(model) = Model::new(image, (x, y, radius), margin, points, optics, 0.0) else {
         return previous;
     };
-    let mut p: Vec<f64> = start.iter().flat_map(|&f| [f, 0.0]).collect();
-    p.push(previous.gain);
-    let direct = minimise(&model, p.clone());
-    let (p, cost) = match Model::new(image, (x, y, radius), margin, points, optics, SMOOTHING_PX) {
-        Some(coarse) => {
-            let smoothed = minimise(&model, minimise(&coarse, p).0);
-            if smoothed.1 < direct.1 {
-                smoothed
-            } else {
-                direct
-            }
+    let coarse = Model::new(image, (x, y, radius), margin, points, optics, SMOOTHING_PX);
+    let best = starts
+        .iter()
+        .flat_map(|start| {
+            let mut p: Vec<f64> = start.iter().flatten().copied().collect();
+            p.push(previous.gain);
+            let smoothed = coarse
+                .as_ref()
+                .map(|coarse| minimise(&model, minimise(coarse, p.clone()).0));
+            [Some(minimise(&model, p)), smoothed]
+        })
+        .flatten()
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    match best {
+        Some((p, cost)) if (cost / model.targets.len() as f64).sqrt() < previous.rms => {
+            DiskFit::new(&p, (cost / model.targets.len() as f64).sqrt())
         }
-        None => direct,
-    };
-    let rms = (cost / model.targets.len() as f64).sqrt();
-    if rms >= previous.rms {
-        return previous;
+        _ => previous,
     }
-    DiskFit::new(&p, rms)
 }
 
 #[cfg(test)]
@@ -594,7 +594,8 @@ mod tests {
             gain: 1.0,
             rms: 1.0,
         };
-        let better = refit(&image, disk, 1.0, &points, &optics, &[0.9, 0.9, 0.5], poor);
+        let start = vec![[0.9, 0.0], [0.9, 0.0], [0.5, 0.0]];
+        let better = refit(&image, disk, 1.0, &points, &optics, &[start], poor);
         assert!(better.rms < 2e-3, "{better:?}");
         assert!(
             (better.total() - (2.0 * f + g)).abs() < 0.05 * f,
@@ -606,7 +607,7 @@ mod tests {
             1.0,
             &points,
             &optics,
-            &[0.0; 3],
+            &[vec![[0.0; 2]; 3]],
             better.clone(),
         );
         assert_eq!(kept, better);

@@ -149,12 +149,13 @@ pub fn measure(
     }
 }
 
-/// Rounds of [`refit_from_neighbours`].
-const NEIGHBOUR_PASSES: usize = 3;
+/// Rounds of [`refit_from_neighbours`] at most: each lets good fits reach one disk further.
+const NEIGHBOUR_PASSES: usize = 8;
 
 /// Fits every disk's contact forces on `stress` (none for disks cut by the picture's edge),
 /// starting from loads shaped like its G² `shares` and from uniform loads, then refits the
-/// poorly fitted ones from their neighbours, [`NEIGHBOUR_PASSES`] times.
+/// poorly fitted ones from their neighbours until no refit improves, at most
+/// [`NEIGHBOUR_PASSES`] times.
 fn fit_all(
     stress: &GreyImage,
     layout: &ContactLayout,
@@ -179,52 +180,142 @@ fn fit_all(
         })
         .collect();
     for _ in 0..NEIGHBOUR_PASSES {
-        fits = refit_from_neighbours(stress, layout, points, margin_px, optics, fits);
+        let refitted = refit_from_neighbours(stress, layout, points, margin_px, optics, &fits);
+        if refitted == fits {
+            break;
+        }
+        fits = refitted;
     }
     fits
 }
 
-/// Refits every disk whose fit stayed poor (RMS residual above [`inversion::RETRY_RMS`]) from
-/// its neighbours' fitted loads on the contacts they share (its own for its wall contacts).
+/// Whether a fit reached the noise floor's neighbourhood ([`inversion::RETRY_RMS`]).
+fn fits_well(fit: &DiskFit) -> bool {
+    fit.rms <= inversion::RETRY_RMS
+}
+
+/// Refits every disk whose fit stayed poor from two starts its neighbours give: each contact
+/// it shares with a fitted disk at that disk's (f_n, f_t) of it (Newton's third law), its wall
+/// contacts at its own; and only the well-fitted neighbours' values, with the rest
+/// [`balanced`].
 fn refit_from_neighbours(
     stress: &GreyImage,
     layout: &ContactLayout,
     points: &[Vec<[f64; 2]>],
     margin_px: f64,
     optics: &Optics,
-    fits: Vec<Option<DiskFit>>,
+    fits: &[Option<DiskFit>],
 ) -> Vec<Option<DiskFit>> {
-    let mut starts: Vec<Vec<f64>> = fits
-        .iter()
-        .map(|f| f.as_ref().map_or(Vec::new(), |f| f.normal.clone()))
-        .collect();
+    let own = |f: &Option<DiskFit>| -> Vec<[f64; 2]> {
+        f.as_ref().map_or(Vec::new(), |f| {
+            f.normal
+                .iter()
+                .zip(&f.tangential)
+                .map(|(&n, &t)| [n, t])
+                .collect()
+        })
+    };
+    let mut shared: Vec<Vec<[f64; 2]>> = fits.iter().map(own).collect();
+    let mut known: Vec<Vec<Option<[f64; 2]>>> =
+        shared.iter().map(|s| vec![None; s.len()]).collect();
     for (&[i, j], &[a, b]) in layout.pairs.iter().zip(&layout.slots().0) {
         if let (Some(fi), Some(fj)) = (&fits[i], &fits[j]) {
-            starts[i][a] = fj.normal[b];
-            starts[j][b] = fi.normal[a];
+            let (of_j, of_i) = (
+                [fj.normal[b], fj.tangential[b]],
+                [fi.normal[a], fi.tangential[a]],
+            );
+            shared[i][a] = of_j;
+            shared[j][b] = of_i;
+            if fits_well(fj) {
+                known[i][a] = Some(of_j);
+            }
+            if fits_well(fi) {
+                known[j][b] = Some(of_i);
+            }
         }
     }
-    fits.into_par_iter()
+    fits.par_iter()
         .zip(&layout.disks)
         .zip(points)
-        .zip(&starts)
-        .map(|(((fit, &[x, y, r]), points), start)| {
-            let fit = fit?;
-            if fit.rms <= inversion::RETRY_RMS {
+        .zip(shared.into_par_iter().zip(&known))
+        .map(|(((fit, &[x, y, r]), points), (shared, known))| {
+            let fit = fit.clone()?;
+            if fits_well(&fit) {
                 return Some(fit);
             }
+            let balanced = balanced([x, y], points, known, &own(&Some(fit.clone())));
             Some(inversion::refit(
                 stress,
                 (x, y, r),
                 margin_px,
                 points,
                 optics,
-                start,
+                &[shared, balanced],
                 fit,
             ))
         })
         .collect()
 }
+
+/// The loads of a disk centred at `centre` with contact `points`: the `known` (f_n, f_t) where
+/// given, and where one or two are not, those contacts' normal loads (f_t = 0) that balance the
+/// known ones, Σ_c (−f_n,c n̂_c + f_t,c t̂_c) = 0 with n̂_c the outward normal at the contact and
+/// t̂_c = (−n̂_y, n̂_x); `own` (the disk's own fit) for the contacts left (more than two unknown,
+/// or a balance that needs a pulling contact).
+fn balanced(
+    centre: [f64; 2],
+    points: &[[f64; 2]],
+    known: &[Option<[f64; 2]>],
+    own: &[[f64; 2]],
+) -> Vec<[f64; 2]> {
+    let normal: Vec<[f64; 2]> = points
+        .iter()
+        .map(|p| {
+            let beta = (p[1] - centre[1]).atan2(p[0] - centre[0]);
+            [beta.cos(), beta.sin()]
+        })
+        .collect();
+    let mut loads: Vec<[f64; 2]> = known
+        .iter()
+        .zip(own)
+        .map(|(k, o)| k.unwrap_or(*o))
+        .collect();
+    // The force the known contacts leave unbalanced, which the unknown ones' −f_n n̂ must cancel.
+    let mut rest = [0.0; 2];
+    for (k, n) in known.iter().zip(&normal) {
+        if let Some([fn_, ft]) = k {
+            rest[0] += fn_ * n[0] + ft * n[1];
+            rest[1] += fn_ * n[1] - ft * n[0];
+        }
+    }
+    let unknown: Vec<usize> = (0..known.len()).filter(|&c| known[c].is_none()).collect();
+    match unknown[..] {
+        [u] => {
+            loads[u] = [
+                (-(rest[0] * normal[u][0] + rest[1] * normal[u][1])).max(0.0),
+                0.0,
+            ]
+        }
+        [u, v] => {
+            // −f_u n̂_u − f_v n̂_v = −rest, by Cramer's rule; contacts nearly in line are left.
+            let (a, b) = (normal[u], normal[v]);
+            let det = a[0] * b[1] - a[1] * b[0];
+            if det.abs() > BALANCE_MIN_SINE {
+                let f_u = -(rest[0] * b[1] - rest[1] * b[0]) / det;
+                let f_v = -(a[0] * rest[1] - a[1] * rest[0]) / det;
+                if f_u >= 0.0 && f_v >= 0.0 {
+                    loads[u] = [f_u, 0.0];
+                    loads[v] = [f_v, 0.0];
+                }
+            }
+        }
+        _ => {}
+    }
+    loads
+}
+
+/// The sine of the angle two unknown contacts' normals must make for [`balanced`] to solve them.
+const BALANCE_MIN_SINE: f64 = 0.2;
 
 /// Pairs' (fn, ft), pairs' fn on either side, wall contacts' (fn, ft).
 type ContactLoads = (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<[f64; 2]>);
@@ -268,4 +359,68 @@ fn contact_loads(layout: &ContactLayout, fits: &[Option<DiskFit>]) -> ContactLoa
         .collect();
     let walls = walls.iter().map(|w| w.unwrap_or([0.0; 2])).collect();
     (pairs, sides, walls)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::balanced;
+
+    /// Points on the unit circle at these angles (degrees).
+    fn rim(degrees: &[f64]) -> Vec<[f64; 2]> {
+        degrees
+            .iter()
+            .map(|d| [d.to_radians().cos(), d.to_radians().sin()])
+            .collect()
+    }
+
+    fn close(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| (x[0] - y[0]).abs() < 1e-9 && (x[1] - y[1]).abs() < 1e-9)
+    }
+
+    #[test]
+    fn the_balance_gives_one_or_two_missing_loads() {
+        let own = [[9.0, 9.0]; 4];
+        // Three equal loads 120° apart: two give the third.
+        let loads = balanced(
+            [0.0; 2],
+            &rim(&[0.0, 120.0, 240.0]),
+            &[Some([1.0, 0.0]), Some([1.0, 0.0]), None],
+            &own,
+        );
+        assert!(
+            close(&loads, &[[1.0, 0.0], [1.0, 0.0], [1.0, 0.0]]),
+            "{loads:?}"
+        );
+        // Two crossed diametral pairs: the known half gives the other half.
+        let loads = balanced(
+            [0.0; 2],
+            &rim(&[0.0, 90.0, 180.0, 270.0]),
+            &[Some([2.0, 0.0]), Some([1.0, 0.0]), None, None],
+            &own,
+        );
+        assert!(close(&loads[2..], &[[2.0, 0.0], [1.0, 0.0]]), "{loads:?}");
+        // A tangential load is balanced too: at 0° along +y, the contact at 90° must push
+        // back down with f_n = 0.5 … and the one at 180° carry the normal load.
+        let loads = balanced(
+            [0.0; 2],
+            &rim(&[0.0, 90.0, 180.0]),
+            &[Some([1.0, 0.5]), None, None],
+            &own,
+        );
+        assert!(close(&loads[1..], &[[0.5, 0.0], [1.0, 0.0]]), "{loads:?}");
+    }
+
+    #[test]
+    fn a_balance_that_needs_a_pulling_contact_keeps_the_disks_own_loads() {
+        let own = [[3.0, 0.1], [4.0, 0.2], [5.0, 0.3]];
+        let loads = balanced(
+            [0.0; 2],
+            &rim(&[0.0, 45.0, 90.0]),
+            &[Some([1.0, 0.0]), None, None],
+            &own,
+        );
+        assert!(close(&loads, &[[1.0, 0.0], own[1], own[2]]), "{loads:?}");
+    }
 }
