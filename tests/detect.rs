@@ -708,6 +708,70 @@ fn auto_picks_the_picture_model_that_finds_the_disks() {
     }
 }
 
+/// Without --radius the sizes are read off the picture: one class for a monodisperse packing,
+/// two for a bidisperse one, each holding its true radii, and `photonet detect` reports them.
+#[test]
+fn the_disks_sizes_are_estimated_when_none_are_given() {
+    use photonet::detect::{sizes, PictureKind};
+    for (size_ratio, seed) in [(1.0, 5), (1.4, 6)] {
+        let look = Case {
+            px_per_d: 30.0,
+            size_ratio,
+            l: 12,
+            seed,
+            fringes: 1.0,
+            margin_px: None,
+            rho: validate::RHO,
+        };
+        let truth = validate::packing(size_ratio, 12, validate::RHO, seed).unwrap();
+        let cam = validate::camera(&look, &truth).unwrap();
+        let r = photonet_sim::render::camera::render(&truth, &cam, seed);
+        let bright = validate::quantize(r.bright, r.width, r.height, cam.bits);
+        let radii: Vec<f64> = r.truth.particles.r.clone();
+        let estimate = sizes::estimate(&bright.inverted(), &PictureKind::MODELS).unwrap();
+        assert_eq!(estimate.picture, PictureKind::LightField);
+        let classes = estimate.classes;
+        assert_eq!(
+            classes.len(),
+            if size_ratio > 1.0 { 2 } else { 1 },
+            "{classes:?}"
+        );
+        for r in &radii {
+            assert!(
+                classes.iter().any(|c| c.min <= *r && *r <= c.max),
+                "true radius {r} outside {classes:?}"
+            );
+        }
+        for c in &classes {
+            assert!(c.max / c.min < 1.3, "{classes:?} too wide");
+        }
+        if size_ratio == 1.0 {
+            let tmp = util::tempdir();
+            let png = tmp.path().join("bright.png");
+            bright.to_luma8().save(&png).unwrap();
+            let out_dir = tmp.path().join("out");
+            let out = util::run(&[
+                "detect",
+                png.to_str().unwrap(),
+                "--out",
+                out_dir.to_str().unwrap(),
+            ]);
+            let (stdout, stderr) = util::text(&out);
+            assert!(out.status.success(), "{stderr}");
+            assert!(
+                stdout.contains("radii estimated from the picture"),
+                "{stdout}"
+            );
+            let found = frame_particles(&out_dir.join("bright"));
+            assert!(
+                found as f64 >= 0.98 * radii.len() as f64,
+                "{found} of {}",
+                radii.len()
+            );
+        }
+    }
+}
+
 /// A compressed packing pictured at two packing fractions and detected with `--track`: every
 /// disk keeps its id from one picture to the next (the simulator's ids are the truth), and
 /// tracks are never swapped.

@@ -23,6 +23,36 @@ pub struct PhotosBench {
     /// Write the recall and precision reached as a floor file.
     #[arg(long)]
     pub write_floor: Option<PathBuf>,
+    /// Leave out the cases' --radius and --diameter-px: the sizes are estimated from each
+    /// photo (the estimate is printed in the note column).
+    #[arg(long)]
+    pub estimate_sizes: bool,
+}
+
+/// The case's arguments without the sizes (--radius V, --diameter-px V).
+fn without_sizes(args: &str) -> String {
+    let mut kept = Vec::new();
+    let mut words = args.split_whitespace();
+    while let Some(w) = words.next() {
+        if w == "--radius" || w == "--diameter-px" {
+            words.next();
+        } else if !(w.starts_with("--radius=") || w.starts_with("--diameter-px=")) {
+            kept.push(w);
+        }
+    }
+    kept.join(" ")
+}
+
+/// The size classes a detected frame folder records, as "MIN:MAX, …" pixels.
+fn recorded_sizes(dir: &std::path::Path) -> Option<String> {
+    let text = std::fs::read_to_string(dir.join("frame.json")).ok()?;
+    let meta: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let ranges = meta["detection"]["radius_px"].as_array()?;
+    let parts: Vec<String> = ranges
+        .iter()
+        .filter_map(|r| Some(format!("{:.1}:{:.1}", r[0].as_f64()?, r[1].as_f64()?)))
+        .collect();
+    Some(parts.join(", "))
 }
 
 /// The detect arguments of a case, parsed as the command line would.
@@ -62,7 +92,12 @@ fn series(
         members.sort_by(|a, b| a.image.cmp(&b.image));
         let reference = photos::read_positions(&positions)?;
         let out = work.join(format!("series-{}", scores.len()));
-        let mut detect_args = detect_args(&members[0].image, &members[0].args, &out)?;
+        let case_args = if args.estimate_sizes {
+            without_sizes(&members[0].args)
+        } else {
+            members[0].args.clone()
+        };
+        let mut detect_args = detect_args(&members[0].image, &case_args, &out)?;
         detect_args.images = members
             .iter()
             .map(|c| args.dir.join(&c.image).display().to_string())
@@ -107,9 +142,18 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         let image = args.dir.join(&case.image);
         let out = work.path().join(format!("case{k}"));
         let start = Instant::now();
-        let detected = detect_args(&image.display().to_string(), &case.args, &out)
+        let case_args = if args.estimate_sizes {
+            without_sizes(&case.args)
+        } else {
+            case.args.clone()
+        };
+        let mut sizes = None;
+        let detected = detect_args(&image.display().to_string(), &case_args, &out)
             .and_then(|a| detect::run_one(&a))
-            .and_then(|dir| Ok(Frame::read(&dir)?));
+            .and_then(|dir| {
+                sizes = args.estimate_sizes.then(|| recorded_sizes(&dir)).flatten();
+                Ok(Frame::read(&dir)?)
+            });
         let seconds = start.elapsed().as_secs_f64();
         let reference = photos::read_reference(case, &args.dir)?;
         let (score, note) = match (&detected, &reference) {
@@ -128,6 +172,10 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
                 },
                 super::error_text(e),
             ),
+        };
+        let note = match sizes {
+            Some(sizes) => format!("radii {sizes} px {note}"),
+            None => note,
         };
         let has_reference = reference.is_some();
         println!(

@@ -5,7 +5,7 @@ use super::progress;
 use crate::detect::contacts::{self, ContactRule};
 use crate::detect::disks::{RadiusRange, Region};
 use crate::detect::track::{self, TrackSettings};
-use crate::detect::{overlay, DetectSettings, Found, PictureKind};
+use crate::detect::{overlay, sizes, DetectSettings, Found, PictureKind};
 use crate::frame::{Column, Domain};
 use crate::picture::{self, Channel};
 use crate::pipeline::{self, Settings};
@@ -33,6 +33,10 @@ pub struct DetectArgs {
     #[arg(long, default_value = "detected")]
     pub out: PathBuf,
     /// Radius range of a size class, pixels, as MIN:MAX; repeat for a bidisperse packing.
+    /// Without it (and without --diameter-px) the sizes are estimated from each picture: a scan
+    /// of radius bins finds the size whose disks cover the most of the packing, one detection
+    /// around it gives the radii, and they are split into one or two classes (reported, and
+    /// written to frame.json).
     #[arg(long, value_name = "MIN:MAX")]
     pub radius: Vec<String>,
     /// Disk diameter in pixels, instead of --radius (repeatable); see --diameter-tol.
@@ -123,8 +127,29 @@ fn parse_range(text: &str) -> anyhow::Result<RadiusRange> {
 }
 
 impl DetectArgs {
-    /// The checked settings.
+    /// The checked settings, with the size classes of --radius and --diameter-px (refused
+    /// without).
     pub fn settings(&self) -> anyhow::Result<Settings> {
+        self.settings_with(self.classes()?)
+    }
+
+    /// The checked settings when the sizes are given; `None` when they are to be estimated
+    /// from each picture (the other settings are checked here all the same).
+    fn given_settings(&self) -> anyhow::Result<Option<Settings>> {
+        let classes = self.classes()?;
+        if classes.is_empty() {
+            // Checked with a stand-in size: only the sizes are missing.
+            self.settings_with(vec![RadiusRange {
+                min: 10.0,
+                max: 10.0,
+            }])?;
+            return Ok(None);
+        }
+        self.settings_with(classes).map(Some)
+    }
+
+    /// The size classes of --radius and --diameter-px (none when neither is given).
+    fn classes(&self) -> anyhow::Result<Vec<RadiusRange>> {
         let mut classes: Vec<RadiusRange> = self
             .radius
             .iter()
@@ -142,6 +167,11 @@ impl DetectArgs {
                 max: 0.5 * d * (1.0 + self.diameter_tol),
             });
         }
+        Ok(classes)
+    }
+
+    /// The checked settings with these size classes.
+    fn settings_with(&self, mut classes: Vec<RadiusRange>) -> anyhow::Result<Settings> {
         if classes.is_empty() {
             bail!("give the disk size: --radius MIN:MAX or --diameter-px D (pixels)");
         }
@@ -336,6 +366,24 @@ fn output_names(pictures: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
 struct Analysed {
     analysed: pipeline::Analysed,
     detect_on: picture::GreyImage,
+    /// The size classes estimated from the picture, when none were given.
+    estimated: Option<Vec<RadiusRange>>,
+}
+
+/// What was written of one picture.
+struct Written {
+    disks: usize,
+    contacts: usize,
+    estimated: Option<Vec<RadiusRange>>,
+}
+
+/// "MIN:MAX" of each class, as --radius takes them.
+fn ranges_text(classes: &[RadiusRange]) -> String {
+    classes
+        .iter()
+        .map(|c| format!("{:.1}:{:.1}", c.min, c.max))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Analyses one picture and writes its frame folder.
@@ -344,18 +392,18 @@ fn process(
     bright: Option<&Path>,
     target: &Path,
     args: &DetectArgs,
-    settings: &Settings,
+    settings: Option<&Settings>,
     inputs: &[PathBuf],
-) -> anyhow::Result<(usize, usize)> {
+) -> anyhow::Result<Written> {
     write(&analyse(polar, bright, args, settings)?, target, inputs)
 }
 
-/// Analyses one picture.
+/// Analyses one picture; without `settings`, with the sizes estimated from the picture.
 fn analyse(
     polar: &Path,
     bright: Option<&Path>,
     args: &DetectArgs,
-    settings: &Settings,
+    settings: Option<&Settings>,
 ) -> anyhow::Result<Analysed> {
     let polar_image = picture::read(polar)?;
     let stress = picture::channel(&polar_image, args.stress_channel.unwrap_or(args.channel));
@@ -377,6 +425,21 @@ fn analyse(
         }
         None => picture::channel(&polar_image, args.channel),
     };
+    let (estimate, settings) = match settings {
+        Some(s) => (None, s.clone()),
+        None => {
+            let models = match args.picture {
+                PictureKind::Auto if bright.is_some() => vec![PictureKind::BrightField],
+                PictureKind::Auto => PictureKind::MODELS.to_vec(),
+                kind => vec![kind],
+            };
+            let estimate = sizes::estimate(&detect_on, &models)
+                .with_context(|| polar.display().to_string())?;
+            let settings = args.settings_with(estimate.classes.clone())?;
+            (Some(estimate), settings)
+        }
+    };
+    let settings = &settings;
     let describe = |found: &Found| {
         let mut describe = serde_json::Map::new();
         describe.insert("image".into(), json!(polar.display().to_string()));
@@ -388,6 +451,11 @@ fn analyse(
             "detection".into(),
             json!({
                 "radius_px": settings.detect.classes.iter().map(|c| [c.min, c.max]).collect::<Vec<_>>(),
+                "radius_estimated": estimate.as_ref().map(|e| json!({
+                    "best_scan_radius_px": e.best_radius,
+                    "scan_picture": e.picture.name(),
+                    "disks": e.radii.len(),
+                })),
                 "channel": args.channel,
                 "stress_channel": args.stress_channel.unwrap_or(args.channel),
                 "picture": found.picture.name(),
@@ -405,11 +473,12 @@ fn analyse(
     Ok(Analysed {
         analysed,
         detect_on,
+        estimated: estimate.map(|e| e.classes),
     })
 }
 
 /// Writes an analysed picture's frame folder; returns the numbers of disks and contacts.
-fn write(done: &Analysed, target: &Path, inputs: &[PathBuf]) -> anyhow::Result<(usize, usize)> {
+fn write(done: &Analysed, target: &Path, inputs: &[PathBuf]) -> anyhow::Result<Written> {
     let (analysed, detect_on) = (&done.analysed, &done.detect_on);
     let out = OutputDir::new(target, inputs, "detect")?;
     analysed.frame.write_files(out.path())?;
@@ -424,7 +493,11 @@ fn write(done: &Analysed, target: &Path, inputs: &[PathBuf]) -> anyhow::Result<(
     .save(out.path().join("overlay.png"))
     .context("cannot write overlay.png")?;
     out.commit()?;
-    Ok((found.detection.disks.len(), found.contacts.len()))
+    Ok(Written {
+        disks: found.detection.disks.len(),
+        contacts: found.contacts.len(),
+        estimated: done.estimated.clone(),
+    })
 }
 
 /// Links the disks of the analysed frames, in their order (frames that failed are skipped),
@@ -472,7 +545,7 @@ fn write_rejected(detection: &crate::detect::disks::Detection, path: &Path) -> a
 /// Runs `photonet detect` on its one picture (the first of `args.images`) into `args.out`,
 /// quietly; returns the frame's folder.
 pub fn run_one(args: &DetectArgs) -> anyhow::Result<PathBuf> {
-    let settings = args.settings()?;
+    let settings = args.given_settings()?;
     let polar = PathBuf::from(args.images.first().context("no picture given")?);
     let bright = args
         .bright
@@ -488,7 +561,7 @@ pub fn run_one(args: &DetectArgs) -> anyhow::Result<PathBuf> {
         bright.as_deref(),
         &args.out,
         args,
-        &settings,
+        settings.as_ref(),
         &inputs,
     )?;
     Ok(args.out.clone())
@@ -498,13 +571,13 @@ pub fn run_one(args: &DetectArgs) -> anyhow::Result<PathBuf> {
 /// without bright-field partners) into `args.out/<stem>/`, quietly; returns the frames'
 /// folders.
 pub fn run_series(args: &DetectArgs) -> anyhow::Result<Vec<PathBuf>> {
-    let settings = args.settings()?;
+    let settings = args.given_settings()?;
     let pictures: Vec<PathBuf> = args.images.iter().map(PathBuf::from).collect();
     output::check_apart(&args.out, &pictures)?;
     let names = output_names(&pictures)?;
     let series: Vec<(PathBuf, Option<PathBuf>)> =
         pictures.iter().map(|p| (p.clone(), None)).collect();
-    let analysed = analyse_series(&series, args, &settings, &ProgressBar::hidden());
+    let analysed = analyse_series(&series, args, settings.as_ref(), &ProgressBar::hidden());
     let mut dirs = Vec::new();
     for (a, name) in analysed.into_iter().zip(names) {
         let dir = args.out.join(name);
@@ -519,7 +592,7 @@ pub fn run_series(args: &DetectArgs) -> anyhow::Result<Vec<PathBuf>> {
 fn analyse_series(
     pictures: &[(PathBuf, Option<PathBuf>)],
     args: &DetectArgs,
-    settings: &Settings,
+    settings: Option<&Settings>,
     bar: &ProgressBar,
 ) -> Vec<anyhow::Result<Analysed>> {
     let mut analysed: Vec<anyhow::Result<Analysed>> = pictures
@@ -536,7 +609,7 @@ fn analyse_series(
 
 /// Runs `photonet detect`.
 pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
-    let settings = args.settings()?;
+    let settings = args.given_settings()?;
     if !(args.max_step.is_finite() && args.max_step > 0.0) {
         bail!(
             "--max-step {} is not a positive number of radii",
@@ -595,8 +668,8 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
     output::check_apart(&args.out, &inputs)?;
     let names = output_names(&polar.iter().map(|p| p.0.clone()).collect::<Vec<_>>())?;
     let bar = progress::bar(polar.len(), "images");
-    let results: Vec<anyhow::Result<(usize, usize)>> = if args.track {
-        analyse_series(&polar, args, &settings, &bar)
+    let results: Vec<anyhow::Result<Written>> = if args.track {
+        analyse_series(&polar, args, settings.as_ref(), &bar)
             .into_iter()
             .zip(&names)
             .map(|(a, name)| a.and_then(|a| write(&a, &args.out.join(name), &inputs)))
@@ -611,7 +684,7 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
                     b.as_deref(),
                     &args.out.join(name),
                     args,
-                    &settings,
+                    settings.as_ref(),
                     &inputs,
                 );
                 bar.inc(1);
@@ -633,14 +706,19 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
     let mut written = 0;
     for ((p, b), r) in polar.iter().zip(results) {
         match r {
-            Ok((disks, contacts)) => {
+            Ok(w) => {
                 written += 1;
                 let on = b
                     .as_ref()
                     .map_or("itself".to_string(), |b| b.display().to_string());
+                let sizes = w.estimated.as_ref().map_or(String::new(), |c| {
+                    format!(" (radii estimated from the picture: {} px)", ranges_text(c))
+                });
                 println!(
-                    "{}: {disks} disks (detected on {on}), {contacts} contacts",
-                    p.display()
+                    "{}: {} disks (detected on {on}), {} contacts{sizes}",
+                    p.display(),
+                    w.disks,
+                    w.contacts
                 );
             }
             Err(e) => failures.push(super::error_text(&e)),

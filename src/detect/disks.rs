@@ -265,15 +265,25 @@ pub fn detect(
             .cmp(&strong(&a.0))
             .then(b.0.support.total_cmp(&a.0.support))
     });
+    // Each circle is checked against the earlier ones it reaches (a clash needs d < r_a + r_c),
+    // found on a grid rather than among all of them: the size scan makes thousands.
+    let circles: Vec<Circle> = kept.iter().map(|k| k.0.circle).collect();
+    let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
+    let mut earlier: Vec<Vec<usize>> = vec![Vec::new(); circles.len()];
+    for (a, b) in close_pairs(&circles, 2.0 * max_r, |a, b| circles[a].r + circles[b].r) {
+        earlier[b].push(a);
+    }
+    let mut taken = vec![false; circles.len()];
     let mut accepted: Vec<(Refined, usize)> = Vec::new();
-    for (r, class) in kept {
+    for (k, (r, class)) in kept.into_iter().enumerate() {
         let c = r.circle;
-        let clash = accepted.iter().find_map(|(a, _)| {
-            let d = (a.circle.x - c.x).hypot(a.circle.y - c.y);
-            let small = a.circle.r.min(c.r);
+        let clash = earlier[k].iter().filter(|&&j| taken[j]).find_map(|&j| {
+            let a = &circles[j];
+            let d = (a.x - c.x).hypot(a.y - c.y);
+            let small = a.r.min(c.r);
             if d < DUPLICATE_FRACTION * small {
                 Some(Rejection::Duplicate)
-            } else if d < a.circle.r + c.r - MAX_OVERLAP_FRACTION * small {
+            } else if d < a.r + c.r - MAX_OVERLAP_FRACTION * small {
                 Some(Rejection::Overlap)
             } else {
                 None
@@ -281,7 +291,10 @@ pub fn detect(
         });
         match clash {
             Some(reason) => out.rejected.push(Rejected { circle: c, reason }),
-            None => accepted.push((r, class)),
+            None => {
+                taken[k] = true;
+                accepted.push((r, class));
+            }
         }
     }
     // Second pass: refine again against the clean set of neighbours.

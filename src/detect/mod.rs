@@ -12,6 +12,7 @@ pub mod disks;
 pub mod hough;
 pub mod overlay;
 pub mod refine;
+pub mod sizes;
 pub mod track;
 
 use crate::frame::{Domain, Wall};
@@ -113,6 +114,17 @@ pub enum DetectError {
         width: usize,
         /// Height, pixels.
         height: usize,
+    },
+    /// The size scan found no packing of disks.
+    #[error(
+        "cannot tell the disks' size: the scan of radii {scanned} px found {found} disks of one \
+         packing; give --radius MIN:MAX"
+    )]
+    NoSizes {
+        /// The radii scanned, pixels.
+        scanned: String,
+        /// Disks the final detection found.
+        found: usize,
     },
     /// OpenCV failed.
     #[error("OpenCV HoughCircles failed: {0}")]

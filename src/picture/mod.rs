@@ -25,6 +25,43 @@ impl GreyImage {
         }
     }
 
+    /// The centred window of at most `width` × `height` pixels.
+    pub fn centre_crop(&self, width: usize, height: usize) -> GreyImage {
+        let (w, h) = (width.min(self.width), height.min(self.height));
+        let (c0, r0) = ((self.width - w) / 2, (self.height - h) / 2);
+        let data = (r0..r0 + h)
+            .flat_map(|row| self.data[row * self.width + c0..row * self.width + c0 + w].iter())
+            .copied()
+            .collect();
+        GreyImage {
+            width: w,
+            height: h,
+            data,
+        }
+    }
+
+    /// The picture shrunk by an integer `factor`, each pixel the mean of a factor × factor
+    /// block (the partial blocks of the right and bottom edges left out).
+    pub fn shrunk(&self, factor: usize) -> GreyImage {
+        let factor = factor.max(1);
+        let (width, height) = (self.width / factor, self.height / factor);
+        let mut data = vec![0.0f32; width * height];
+        for row in 0..height * factor {
+            let out = &mut data[(row / factor) * width..(row / factor + 1) * width];
+            let line = &self.data[row * self.width..row * self.width + width * factor];
+            for (k, v) in line.iter().enumerate() {
+                out[k / factor] += v;
+            }
+        }
+        let scale = 1.0 / (factor * factor) as f32;
+        data.iter_mut().for_each(|v| *v *= scale);
+        GreyImage {
+            width,
+            height,
+            data,
+        }
+    }
+
     /// Reads the grey level (the luminance of a colour picture) of the picture at `path`.
     pub fn read(path: &Path) -> Result<GreyImage, PictureError> {
         Ok(channel(&read(path)?, Channel::Gray))

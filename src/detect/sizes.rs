@@ -1,0 +1,262 @@
+//! The disks' sizes read off the picture when none are given (hand-tuned Hough radii are the
+//! first thing a new user of a photoelastic toolkit trips over).
+//!
+//! 1. **A scan of radius bins** r_k = [`SCAN_FIRST_PX`] · q^k, q = [`SCAN_STEP`], up to a
+//!    quarter of the picture's shorter side. Each bin, as the class [r_k / q, r_k q], is
+//!    detected by every picture model asked for, on the picture shrunk (block means) until
+//!    r_k is about [`SCAN_RADIUS_PX`]: the scan costs about as much as one detection of the
+//!    smallest bin. A bin's score is the area of the packing's disks (the largest cluster of
+//!    touching disks) found in it: circles in the gaps or in a disk's fringes fail the rim
+//!    check or stay lone, and disks of the wrong size are not found at all. Circles much
+//!    larger than the disks, drawn around groups of them, can cover as much, so the bin taken
+//!    is the smallest covering [`GOOD_COVER`] of the most, or the local maximum above it.
+//! 2. **One detection** with that bin's model over [r / [`SPAN`], r · SPAN] on the picture
+//!    itself gives the radii of the disks.
+//! 3. **The classes**: the log-radii are split in two where the within-group variance is least
+//!    (Otsu's rule); two classes are kept when both hold [`MIN_CLASS_SHARE`] of the disks and
+//!    their means lie [`MIN_SEPARATION`] pooled standard deviations apart, otherwise one. A
+//!    group holding less than [`MIN_CLASS_AREA_SHARE`] of the disks' area is dropped (small
+//!    circles found on marks or fringes). Each class spans its radii between the
+//!    [`RANGE_PERCENTILES`] of its area, widened by [`RANGE_SLACK`].
+
+use super::disks::{self, RadiusRange, Region};
+use super::{DetectError, PictureKind};
+use crate::picture::GreyImage;
+use rayon::prelude::*;
+
+/// The smallest radius scanned, pixels (smaller disks cannot be refined).
+pub const SCAN_FIRST_PX: f64 = 4.0;
+/// Ratio of consecutive radius bins.
+const SCAN_STEP: f64 = 1.25;
+/// Each bin is searched on a picture shrunk until its radius is about this, pixels.
+const SCAN_RADIUS_PX: f64 = 6.0;
+/// Each bin is searched in the picture's centred window of this many of its diameters a side
+/// (the whole picture for large disks): several hundred disks, at a cost that does not grow
+/// with the picture.
+const WINDOW_DIAMETERS: f64 = 24.0;
+/// The final detection spans the best bin's radius divided and multiplied by this: a
+/// bidisperse packing of size ratio up to about 1.7 is found whichever of its sizes won.
+const SPAN: f64 = 1.8;
+/// The chosen bin is the first that covers this fraction of the most any bin covers (then up
+/// to its local maximum).
+const GOOD_COVER: f64 = 0.5;
+/// Fewest disks a bin and the classes are estimated from.
+const MIN_DISKS: usize = 5;
+/// Each of two classes holds at least this fraction of the disks …
+const MIN_CLASS_SHARE: f64 = 0.1;
+/// … and this fraction of their area, …
+const MIN_CLASS_AREA_SHARE: f64 = 0.15;
+/// … and their mean log-radii lie this many pooled standard deviations apart (a single
+/// Gaussian size distribution split in two gives about 2.7).
+const MIN_SEPARATION: f64 = 5.0;
+/// A class spans the radii between these percentiles of its disks …
+const RANGE_PERCENTILES: [f64; 2] = [0.05, 0.95];
+/// … widened by this fraction on either side.
+const RANGE_SLACK: f64 = 0.08;
+
+/// What the size estimate found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SizeEstimate {
+    /// The size classes, smallest first.
+    pub classes: Vec<RadiusRange>,
+    /// The model of the picture that found the most disk area.
+    pub picture: PictureKind,
+    /// The radius of the bin that found the most disk area, pixels.
+    pub best_radius: f64,
+    /// The radii of the disks of the final detection, pixels, ascending.
+    pub radii: Vec<f64>,
+}
+
+/// Estimates the size classes of the disks on `image` with each of `models` (the light field
+/// detected on the inverted picture, as in [`super::find`]).
+pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimate, DetectError> {
+    let side = image.width.min(image.height) as f64;
+    let last = side / 4.0;
+    let pictures: Vec<(PictureKind, GreyImage)> = models
+        .iter()
+        .map(|&kind| {
+            let picture = if kind == PictureKind::LightField {
+                image.inverted()
+            } else {
+                image.clone()
+            };
+            (kind, picture)
+        })
+        .collect();
+    let mut radii = vec![SCAN_FIRST_PX];
+    while radii[radii.len() - 1] * SCAN_STEP <= last {
+        radii.push(radii[radii.len() - 1] * SCAN_STEP);
+    }
+    // Per bin: its radius and, for the model that covered most, that area and the model.
+    let scan: Vec<(f64, f64, PictureKind)> = radii
+        .par_iter()
+        .map(|&radius| {
+            let factor = (radius / SCAN_RADIUS_PX).floor().max(1.0);
+            let side = (WINDOW_DIAMETERS * 2.0 * radius).ceil() as usize;
+            let mut bin = (radius, 0.0, pictures[0].0);
+            for (kind, picture) in &pictures {
+                let window = picture.centre_crop(side, side);
+                let window_area = (window.width * window.height) as f64;
+                let shrunk = window.shrunk(factor as usize);
+                let class = RadiusRange {
+                    min: radius / SCAN_STEP / factor,
+                    max: radius * SCAN_STEP / factor,
+                };
+                let Ok(found) =
+                    disks::detect(&shrunk, &[class], Region::LargestCluster, kind.foreground())
+                else {
+                    continue;
+                };
+                let covered: f64 = found
+                    .disks
+                    .iter()
+                    .map(|d| std::f64::consts::PI * (d.circle.r * factor).powi(2))
+                    .sum::<f64>()
+                    / window_area;
+                if found.disks.len() >= MIN_DISKS && covered > bin.1 {
+                    bin = (radius, covered, *kind);
+                }
+            }
+            bin
+        })
+        .collect();
+    let no_sizes = |found: usize| DetectError::NoSizes {
+        scanned: format!("{SCAN_FIRST_PX:.0}–{last:.0}"),
+        found,
+    };
+    // The smallest bin that covers a good part of the most any bin covers, then up to its
+    // local maximum: a few large circles drawn around groups of disks can cover as much as the
+    // disks themselves, small circles in fringes never do.
+    let most = scan.iter().map(|b| b.1).fold(0.0, f64::max);
+    if most <= 0.0 {
+        return Err(no_sizes(0));
+    }
+    let mut k = scan
+        .iter()
+        .position(|b| b.1 >= GOOD_COVER * most)
+        .expect("the best bin qualifies");
+    while k + 1 < scan.len() && scan[k + 1].1 > scan[k].1 {
+        k += 1;
+    }
+    let (best_radius, _, picture) = scan[k];
+    let on = &pictures.iter().find(|p| p.0 == picture).expect("a model").1;
+    let class = RadiusRange {
+        min: (best_radius / SPAN).max(SCAN_FIRST_PX),
+        max: (best_radius * SPAN).min(side / 2.0),
+    };
+    let found = disks::detect(on, &[class], Region::LargestCluster, picture.foreground())?;
+    let mut radii: Vec<f64> = found.disks.iter().map(|d| d.circle.r).collect();
+    if radii.len() < MIN_DISKS {
+        return Err(no_sizes(radii.len()));
+    }
+    radii.sort_by(f64::total_cmp);
+    Ok(SizeEstimate {
+        classes: classes(&radii),
+        picture,
+        best_radius,
+        radii,
+    })
+}
+
+/// The size classes of the ascending `radii` (at least two): one, or two split by Otsu's rule
+/// on the log-radii when they are well apart.
+pub fn classes(radii: &[f64]) -> Vec<RadiusRange> {
+    let logs: Vec<f64> = radii.iter().map(|r| r.ln()).collect();
+    let n = logs.len();
+    let stats = |xs: &[f64]| {
+        let m = xs.iter().sum::<f64>() / xs.len() as f64;
+        (m, xs.iter().map(|x| (x - m).powi(2)).sum::<f64>())
+    };
+    let smallest = ((MIN_CLASS_SHARE * n as f64).ceil() as usize).max(1);
+    let split = (smallest..=n.saturating_sub(smallest))
+        .filter(|&k| k > 0 && k < n)
+        .map(|k| {
+            let ((m1, s1), (m2, s2)) = (stats(&logs[..k]), stats(&logs[k..]));
+            (k, s1 + s2, m2 - m1)
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    let mut groups: Vec<&[f64]> = match split {
+        Some((k, within, gap))
+            if gap / (within / (n as f64 - 2.0).max(1.0)).sqrt() >= MIN_SEPARATION =>
+        {
+            vec![&radii[..k], &radii[k..]]
+        }
+        _ => vec![radii],
+    };
+    // A group of small circles covering little of the packing is not a size class (marks,
+    // fringes or gaps taken for disks).
+    let area = |g: &[f64]| g.iter().map(|r| r * r).sum::<f64>();
+    let total = area(radii);
+    groups.retain(|g| area(g) >= MIN_CLASS_AREA_SHARE * total);
+    let mut out: Vec<RadiusRange> = groups
+        .iter()
+        .map(|g| RadiusRange {
+            min: area_percentile(g, RANGE_PERCENTILES[0]) * (1.0 - RANGE_SLACK),
+            max: area_percentile(g, RANGE_PERCENTILES[1]) * (1.0 + RANGE_SLACK),
+        })
+        .collect();
+    if out.len() == 2 && out[0].max >= out[1].min {
+        // Widened ranges that meet are cut at the middle of the gap between the groups.
+        let middle = (groups[0][groups[0].len() - 1] * groups[1][0]).sqrt();
+        out[0].max = middle;
+        out[1].min = middle * (1.0 + 1e-6);
+    }
+    out
+}
+
+/// The radius below which the disks of the ascending `radii` hold the fraction `q` of their
+/// area (a few small circles found by mistake weigh little).
+fn area_percentile(radii: &[f64], q: f64) -> f64 {
+    let total: f64 = radii.iter().map(|r| r * r).sum();
+    let mut below = 0.0;
+    for &r in radii {
+        below += r * r;
+        if below >= q * total {
+            return r;
+        }
+    }
+    radii[radii.len() - 1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_narrow_size_is_one_class_and_two_sizes_are_two() {
+        let mono: Vec<f64> = (0..200)
+            .map(|k| 20.0 + 0.4 * ((k % 9) as f64 - 4.0) / 4.0)
+            .collect();
+        let mut sorted = mono.clone();
+        sorted.sort_by(f64::total_cmp);
+        let one = classes(&sorted);
+        assert_eq!(one.len(), 1, "{one:?}");
+        assert!(
+            one[0].min < 19.6 && one[0].max > 20.4 && one[0].max < 22.5,
+            "{one:?}"
+        );
+        let mut bi: Vec<f64> = mono
+            .iter()
+            .enumerate()
+            .map(|(k, r)| if k % 3 == 0 { r * 1.4 } else { *r })
+            .collect();
+        bi.sort_by(f64::total_cmp);
+        let two = classes(&bi);
+        assert_eq!(two.len(), 2, "{two:?}");
+        assert!(two[0].max < two[1].min, "{two:?}");
+        assert!(two[0].min < 19.6 && two[0].max > 20.4, "{two:?}");
+        assert!(two[1].min < 27.5 && two[1].max > 28.5, "{two:?}");
+    }
+
+    #[test]
+    fn a_shrunk_picture_averages_its_blocks() {
+        let image = GreyImage {
+            width: 5,
+            height: 4,
+            data: (0..20).map(|v| v as f32).collect(),
+        };
+        let small = image.shrunk(2);
+        assert_eq!((small.width, small.height), (2, 2));
+        assert_eq!(small.data, vec![3.0, 5.0, 13.0, 15.0]);
+    }
+}
