@@ -768,6 +768,19 @@ fn the_disks_sizes_are_estimated_when_none_are_given() {
                 "{found} of {}",
                 radii.len()
             );
+            // A picture without disks is refused by name, and nothing is written.
+            let blank = tmp.path().join("blank.png");
+            image::GrayImage::from_pixel(200, 200, image::Luma([90]))
+                .save(&blank)
+                .unwrap();
+            let blank_out = tmp.path().join("blank-out");
+            let out = util::run(&[
+                "detect",
+                blank.to_str().unwrap(),
+                "--out",
+                blank_out.to_str().unwrap(),
+            ]);
+            assert_refused(&out, "blank.png", "cannot tell the disks' size", &blank_out);
         }
     }
 }
