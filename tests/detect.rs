@@ -629,6 +629,14 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
         (1.4, run(1.4, Look::Rgb)),
     ] {
         assert_eq!(m.found_disks, m.true_disks, "q = {q}");
+        // Each size lists one spanning-threshold shift per realization, and the fitted forces
+        // move no realization's threshold by more than half the mean force.
+        let sizes: Vec<usize> = m.span_shifts.iter().map(|s| s.size).collect();
+        assert_eq!(sizes, vec![6, 8]);
+        for s in &m.span_shifts {
+            assert_eq!((s.fitted.len(), s.g2.len()), (2, 2));
+            assert!(s.fitted.iter().all(|d| d.abs() <= 0.5), "q = {q}: {s:?}");
+        }
         let fitted = &m.fitted_agreement;
         assert!(
             fitted.f_p <= 0.12,

@@ -284,6 +284,20 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
             100.0 * m.unfitted_fraction,
             m.median_force_error
         );
+        let listed = |v: &[f64]| {
+            v.iter()
+                .map(|d| format!("{d:+.2}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        for s in &m.span_shifts {
+            println!(
+                "  L = {}: each realization's spanning threshold minus the truth's, fitted {} | G² {}",
+                s.size,
+                listed(&s.fitted),
+                listed(&s.g2)
+            );
+        }
         if EnsembleTargets::apply(c) {
             let miss = m.fitted_agreement.misses();
             if miss.is_empty() {

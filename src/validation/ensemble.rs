@@ -180,6 +180,21 @@ pub struct EnsembleMetrics {
     pub unfitted_fraction: f64,
     /// The median of |f_fitted − f_true| over the true disks, in units of the mean force.
     pub median_force_error: f64,
+    /// Per size, each realization's shift of its spanning threshold from the truth's.
+    pub span_shifts: Vec<SpanShifts>,
+}
+
+/// How far each realization of one size moves its spanning threshold (the largest F̄ at which
+/// the frame spans, [`super::Metrics::f_span`]) from its true frame's: f_p averages these
+/// thresholds over the realizations, so one realization that moves far moves f_p.
+#[derive(Clone, Debug, Serialize)]
+pub struct SpanShifts {
+    /// The wall length L.
+    pub size: usize,
+    /// Image frame with the fitted forces minus truth, per realization.
+    pub fitted: Vec<f64>,
+    /// With G² alone minus truth.
+    pub g2: Vec<f64>,
 }
 
 /// The three frames of one packing: truth, fitted forces, G².
@@ -326,10 +341,29 @@ pub fn run_ensemble(
             errors.push((a - b).abs());
         }
     }
+    let mut span_shifts = Vec::new();
+    for &l in &case.sizes {
+        let mut shifts = SpanShifts {
+            size: l,
+            fitted: Vec::new(),
+            g2: Vec::new(),
+        };
+        for t in triples.iter().filter(|t| t.l == l) {
+            let [truth_span, ..] = super::percolation_summary(&t.truth)?;
+            shifts
+                .fitted
+                .push(super::percolation_summary(&t.fitted)?[0] - truth_span);
+            shifts
+                .g2
+                .push(super::percolation_summary(&t.g2)?[0] - truth_span);
+        }
+        span_shifts.push(shifts);
+    }
     errors.sort_by(f64::total_cmp);
     let median_force_error = errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN);
     let unfitted_fraction = unfitted as f64 / errors.len().max(1) as f64;
     Ok(EnsembleMetrics {
+        span_shifts,
         unfitted_fraction,
         median_force_error,
         case: case.clone(),

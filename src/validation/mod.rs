@@ -363,7 +363,7 @@ pub fn match_disks(truth: &Frame, analysed: &Analysed) -> Vec<Option<usize>> {
 
 /// (the largest F̄ with a spanning cluster, S_max, F̄ at S_max) of one frame over the default
 /// levels.
-fn percolation_summary(frame: &Frame) -> Result<[f64; 3], ValidationError> {
+pub(crate) fn percolation_summary(frame: &Frame) -> Result<[f64; 3], ValidationError> {
     let net = Network::from_frame(frame, SideRule::DEFAULT)?;
     let levels = Levels::default();
     let stats = sweep::sweep(&net, &levels, SpanRule::Any);
