@@ -110,24 +110,27 @@ impl<'a> Model<'a> {
             }
             v
         };
-        let reach = (kernel.len() / 2) as f64;
-        let c0 = (x - radius - reach - 1.0).floor();
-        let r0 = (y - radius - reach - 1.0).floor();
-        let c1 = (x + radius + reach + 1.0).ceil();
-        let r1 = (y + radius + reach + 1.0).ceil();
-        if c0 < 0.0 || r0 < 0.0 || c1 >= image.width as f64 || r1 >= image.height as f64 {
-            return None;
-        }
-        let (c0, r0) = (c0 as usize, r0 as usize);
-        let (cols, rows) = (c1 as usize - c0 + 1, r1 as usize - r0 + 1);
+        // The patch: the disk and the kernel's reach around it, clipped to the picture; the
+        // targets are the pixels whose blurred model the patch holds.
+        let reach = kernel.len() / 2;
+        let span = radius + reach as f64 + 1.0;
+        let last = |n: usize| (n - 1) as f64;
+        let c0 = (x - span).floor().clamp(0.0, last(image.width)) as usize;
+        let r0 = (y - span).floor().clamp(0.0, last(image.height)) as usize;
+        let c1 = (x + span).ceil().clamp(0.0, last(image.width)) as usize;
+        let r1 = (y + span).ceil().clamp(0.0, last(image.height)) as usize;
+        let (cols, rows) = (c1 - c0 + 1, r1 - r0 + 1);
+        let held = |c: usize, r: usize| {
+            c >= c0 + reach && c + reach <= c1 && r >= r0 + reach && r + reach <= r1
+        };
         let targets: Vec<(usize, f64)> = image
             .pixels_within(x, y, radius - margin)
+            .filter(|&(col, row)| held(col, row))
             .map(|(col, row)| ((row - r0) * cols + (col - c0), at(col, row)))
             .collect();
         if targets.is_empty() || points.is_empty() {
             return None;
         }
-        let reach = kernel.len() / 2;
         let mut needed = vec![false; cols * rows];
         for &(k, _) in &targets {
             for a in 0..kernel.len() {
@@ -354,7 +357,7 @@ fn minimise(model: &Model, start: Vec<f64>) -> (Vec<f64>, f64) {
 /// Fits the loads of the disk of radius `radius` at (x, y) (pixels) on `image`, one per
 /// contact point, over its pixels within `radius − margin`, from loads shaped like the
 /// contacts' G² `shares` (one per point, else unused) and from uniform loads; `None` for a disk
-/// without contacts, without pixels, or too near the image's edge for its blurred model.
+/// without contacts, or without pixels whose blurred model the picture holds.
 pub fn fit_disk(
     image: &GreyImage,
     (x, y, radius): (f64, f64, f64),
