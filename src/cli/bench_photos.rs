@@ -6,6 +6,7 @@
 use super::analyze::fmt;
 use super::detect::{self, DetectArgs};
 use crate::bench::photos::{self, PhotoScore};
+use crate::detect::disks::RadiusRange;
 use crate::frame::Frame;
 use anyhow::Context;
 use clap::Args;
@@ -47,12 +48,17 @@ fn without_sizes(args: &str) -> String {
 fn recorded_sizes(dir: &std::path::Path) -> Option<String> {
     let text = std::fs::read_to_string(dir.join("frame.json")).ok()?;
     let meta: serde_json::Value = serde_json::from_str(&text).ok()?;
-    let ranges = meta["detection"]["radius_px"].as_array()?;
-    let parts: Vec<String> = ranges
+    let classes: Vec<RadiusRange> = meta["detection"]["radius_px"]
+        .as_array()?
         .iter()
-        .filter_map(|r| Some(format!("{:.1}:{:.1}", r[0].as_f64()?, r[1].as_f64()?)))
+        .filter_map(|r| {
+            Some(RadiusRange {
+                min: r[0].as_f64()?,
+                max: r[1].as_f64()?,
+            })
+        })
         .collect();
-    Some(parts.join(", "))
+    Some(detect::ranges_text(&classes))
 }
 
 /// The detect arguments of a case, parsed as the command line would.

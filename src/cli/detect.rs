@@ -378,7 +378,7 @@ struct Written {
 }
 
 /// "MIN:MAX" of each class, as --radius takes them.
-fn ranges_text(classes: &[RadiusRange]) -> String {
+pub(super) fn ranges_text(classes: &[RadiusRange]) -> String {
     classes
         .iter()
         .map(|c| format!("{:.1}:{:.1}", c.min, c.max))
@@ -428,11 +428,7 @@ fn analyse(
     let (estimate, settings) = match settings {
         Some(s) => (None, s.clone()),
         None => {
-            let models = match args.picture {
-                PictureKind::Auto if bright.is_some() => vec![PictureKind::BrightField],
-                PictureKind::Auto => PictureKind::MODELS.to_vec(),
-                kind => vec![kind],
-            };
+            let models = args.picture.candidates(bright.is_some());
             let estimate = sizes::estimate(&detect_on, &models)
                 .with_context(|| polar.display().to_string())?;
             let settings = args.settings_with(estimate.classes.clone())?;

@@ -57,6 +57,26 @@ impl PictureKind {
         PictureKind::Polarized,
     ];
 
+    /// The models to try for this choice: every one for `auto` (only bright-field when the
+    /// picture is the bright-field partner of a polarized one), else this one.
+    pub fn candidates(self, partner: bool) -> Vec<PictureKind> {
+        match self {
+            PictureKind::Auto if partner => vec![PictureKind::BrightField],
+            PictureKind::Auto => PictureKind::MODELS.to_vec(),
+            kind => vec![kind],
+        }
+    }
+
+    /// The picture this model detects on: the light field's inverted, where the gaps are
+    /// dark; the others' as it is.
+    pub fn view(self, image: &GreyImage) -> GreyImage {
+        if self == PictureKind::LightField {
+            image.inverted()
+        } else {
+            image.clone()
+        }
+    }
+
     /// How the disks stand out of the picture under this model (`auto` is resolved before).
     fn foreground(self) -> Foreground {
         match self {
@@ -200,21 +220,12 @@ pub fn find(
             height: detect_on.height,
         });
     }
-    let models: Vec<PictureKind> = match settings.picture {
-        PictureKind::Auto if partner => vec![PictureKind::BrightField],
-        PictureKind::Auto => PictureKind::MODELS.to_vec(),
-        kind => vec![kind],
-    };
     // Each model on its own picture (the light field's inverted); the one that finds the most
     // disks wins, the first listed on a tie.
     let mut best: Option<(PictureKind, GreyImage, Detection)> = None;
     let mut last_error = None;
-    for kind in models {
-        let picture = if kind == PictureKind::LightField {
-            detect_on.inverted()
-        } else {
-            detect_on.clone()
-        };
+    for kind in settings.picture.candidates(partner) {
+        let picture = kind.view(detect_on);
         match disks::detect(
             &picture,
             &settings.classes,

@@ -67,22 +67,11 @@ pub struct SizeEstimate {
     pub radii: Vec<f64>,
 }
 
-/// Estimates the size classes of the disks on `image` with each of `models` (the light field
-/// detected on the inverted picture, as in [`super::find`]).
+/// Estimates the size classes of the disks on `image` with each of `models` (each on its
+/// [`PictureKind::view`], as in [`super::find`]).
 pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimate, DetectError> {
     let side = image.width.min(image.height) as f64;
     let last = side / 4.0;
-    let pictures: Vec<(PictureKind, GreyImage)> = models
-        .iter()
-        .map(|&kind| {
-            let picture = if kind == PictureKind::LightField {
-                image.inverted()
-            } else {
-                image.clone()
-            };
-            (kind, picture)
-        })
-        .collect();
     let mut radii = vec![SCAN_FIRST_PX];
     while radii[radii.len() - 1] * SCAN_STEP <= last {
         radii.push(radii[radii.len() - 1] * SCAN_STEP);
@@ -93,18 +82,21 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
         .map(|&radius| {
             let factor = (radius / SCAN_RADIUS_PX).floor().max(1.0);
             let side = (WINDOW_DIAMETERS * 2.0 * radius).ceil() as usize;
-            let mut bin = (radius, 0.0, pictures[0].0);
-            for (kind, picture) in &pictures {
-                let window = picture.centre_crop(side, side);
-                let window_area = (window.width * window.height) as f64;
-                let shrunk = window.shrunk(factor as usize);
+            let window = image.centre_crop(side, side);
+            let window_area = (window.width * window.height) as f64;
+            let shrunk = window.shrunk(factor as usize);
+            let mut bin = (radius, 0.0, models[0]);
+            for &kind in models {
                 let class = RadiusRange {
                     min: radius / SCAN_STEP / factor,
                     max: radius * SCAN_STEP / factor,
                 };
-                let Ok(found) =
-                    disks::detect(&shrunk, &[class], Region::LargestCluster, kind.foreground())
-                else {
+                let Ok(found) = disks::detect(
+                    &kind.view(&shrunk),
+                    &[class],
+                    Region::LargestCluster,
+                    kind.foreground(),
+                ) else {
                     continue;
                 };
                 let covered: f64 = found
@@ -114,7 +106,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
                     .sum::<f64>()
                     / window_area;
                 if found.disks.len() >= MIN_DISKS && covered > bin.1 {
-                    bin = (radius, covered, *kind);
+                    bin = (radius, covered, kind);
                 }
             }
             bin
@@ -139,12 +131,17 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
         k += 1;
     }
     let (best_radius, _, picture) = scan[k];
-    let on = &pictures.iter().find(|p| p.0 == picture).expect("a model").1;
+
     let class = RadiusRange {
         min: (best_radius / SPAN).max(SCAN_FIRST_PX),
         max: (best_radius * SPAN).min(side / 2.0),
     };
-    let found = disks::detect(on, &[class], Region::LargestCluster, picture.foreground())?;
+    let found = disks::detect(
+        &picture.view(image),
+        &[class],
+        Region::LargestCluster,
+        picture.foreground(),
+    )?;
     let mut radii: Vec<f64> = found.disks.iter().map(|d| d.circle.r).collect();
     if radii.len() < MIN_DISKS {
         return Err(no_sizes(radii.len()));

@@ -53,6 +53,15 @@ impl DiskFit {
         }
     }
 
+    /// Each contact's (f_n, f_t), in the order of its contact points.
+    pub fn loads(&self) -> Vec<[f64; 2]> {
+        self.normal
+            .iter()
+            .zip(&self.tangential)
+            .map(|(&n, &t)| [n, t])
+            .collect()
+    }
+
     /// The disk's total normal force Σ_c f_n,c (the simulator's per-particle `force`).
     pub fn total(&self) -> f64 {
         self.normal.iter().sum()

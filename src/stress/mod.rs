@@ -206,16 +206,10 @@ fn refit_from_neighbours(
     optics: &Optics,
     fits: &[Option<DiskFit>],
 ) -> Vec<Option<DiskFit>> {
-    let own = |f: &Option<DiskFit>| -> Vec<[f64; 2]> {
-        f.as_ref().map_or(Vec::new(), |f| {
-            f.normal
-                .iter()
-                .zip(&f.tangential)
-                .map(|(&n, &t)| [n, t])
-                .collect()
-        })
-    };
-    let mut shared: Vec<Vec<[f64; 2]>> = fits.iter().map(own).collect();
+    let mut shared: Vec<Vec<[f64; 2]>> = fits
+        .iter()
+        .map(|f| f.as_ref().map_or(Vec::new(), DiskFit::loads))
+        .collect();
     let mut known: Vec<Vec<Option<[f64; 2]>>> =
         shared.iter().map(|s| vec![None; s.len()]).collect();
     for (&[i, j], &[a, b]) in layout.pairs.iter().zip(&layout.slots().0) {
@@ -243,7 +237,7 @@ fn refit_from_neighbours(
             if fits_well(&fit) {
                 return Some(fit);
             }
-            let balanced = balanced([x, y], points, known, &own(&Some(fit.clone())));
+            let balanced = balanced([x, y], points, known, &fit.loads());
             Some(inversion::refit(
                 stress,
                 (x, y, r),
@@ -328,12 +322,7 @@ fn contact_loads(layout: &ContactLayout, fits: &[Option<DiskFit>]) -> ContactLoa
     let loads: Vec<Vec<[f64; 2]>> = fits
         .iter()
         .map(|f| match f {
-            Some(f) => f
-                .normal
-                .iter()
-                .zip(&f.tangential)
-                .map(|(&n, &t)| [n, -t])
-                .collect(),
+            Some(f) => f.loads().into_iter().map(|[n, t]| [n, -t]).collect(),
             None => Vec::new(),
         })
         .collect();
