@@ -631,13 +631,13 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
         assert_eq!(m.found_disks, m.true_disks, "q = {q}");
         // Each size lists one spanning-threshold shift per realization, and the fitted forces
         // move no realization's threshold by more than half the mean force.
-        let sizes: Vec<usize> = m.span_shifts.iter().map(|s| s.size).collect();
+        let sizes: Vec<usize> = m.all.span_shifts.iter().map(|s| s.size).collect();
         assert_eq!(sizes, vec![6, 8]);
-        for s in &m.span_shifts {
+        for s in &m.all.span_shifts {
             assert_eq!((s.fitted.len(), s.g2.len()), (2, 2));
             assert!(s.fitted.iter().all(|d| d.abs() <= 0.5), "q = {q}: {s:?}");
         }
-        let fitted = &m.fitted_agreement;
+        let fitted = &m.all.fitted_agreement;
         assert!(
             fitted.f_p <= 0.12,
             "q = {q}: fitted f_p off by {}",
@@ -652,24 +652,24 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
             route
                 .f_p
                 .iter()
-                .zip(&m.truth.f_p)
+                .zip(&m.all.truth.f_p)
                 .map(|(a, b)| (a.unwrap() - b.unwrap()).abs())
                 .sum::<f64>()
         };
         assert!(
-            mean_fp_error(&m.fitted) < mean_fp_error(&m.g2),
+            mean_fp_error(&m.all.fitted) < mean_fp_error(&m.all.g2),
             "q = {q}: the fitted forces place f_p better than G²: {:?} {:?} {:?}",
-            m.truth.f_p,
-            m.fitted.f_p,
-            m.g2.f_p
+            m.all.truth.f_p,
+            m.all.fitted.f_p,
+            m.all.g2.f_p
         );
         if q > 1.0 {
             let grey = run(1.4, Look::TwoPictures);
             assert_eq!(
-                grey.fitted.s_max, m.fitted.s_max,
+                grey.all.fitted.s_max, m.all.fitted.s_max,
                 "RGB and grey pictures agree"
             );
-            assert_eq!(grey.fitted.f_p, m.fitted.f_p);
+            assert_eq!(grey.all.fitted.f_p, m.all.fitted.f_p);
         }
     }
 }

@@ -210,6 +210,7 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
     let packings = cases.len() * args.sizes.len() * args.realizations;
     let bar = progress::bar(packings, "packings");
     let mut results: Vec<EnsembleMetrics> = Vec::new();
+    let mut failed = 0;
     for case in cases {
         let ensemble_case = EnsembleCase {
             look: *case,
@@ -223,10 +224,17 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
                 case.px_per_d, case.size_ratio, case.fringes
             )
         })?;
+        failed += usize::from(bar.suspend(|| print_ensemble(&m)));
         results.push(m);
     }
     bar.finish_and_clear();
-    let mut failed = 0;
+    finish(args, &results, failed)?;
+    println!("{} cases compared", results.len());
+    Ok(())
+}
+
+/// One comparison's table of routes and its spanning-threshold shifts.
+fn print_comparison(c: &ensemble::Comparison) {
     let list = |v: &[f64], digits: usize| {
         v.iter()
             .map(|x| format!("{x:.digits$}"))
@@ -234,83 +242,102 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
             .join(" ")
     };
     let list_opt = |v: &[Option<f64>]| v.iter().map(|x| fmt(*x, 2)).collect::<Vec<_>>().join(" ");
-    for m in &results {
-        let c = &m.case.look;
+    println!(
+        "  {:>8} {:>22} {:>22} {:>7} {:>7}   against the truth",
+        "route", "S_max per size", "f_p per size", "φ", "D_f"
+    );
+    for (name, route, agreement) in [
+        ("truth", &c.truth, None),
+        ("fitted", &c.fitted, Some(&c.fitted_agreement)),
+        ("G²", &c.g2, Some(&c.g2_agreement)),
+        (
+            "fit/true",
+            &c.fitted_on_truth,
+            Some(&c.fitted_on_truth_agreement),
+        ),
+    ] {
+        let against = agreement.map_or(String::new(), |a| {
+            format!(
+                "f_p {:.3}, S_max {:.0}%, φ {:.3}, D_f {:.3}",
+                a.f_p,
+                100.0 * a.s_max,
+                a.phi,
+                a.d_f
+            )
+        });
         println!(
-            "px/d {} q {} fringes {} ({:?}): L = {:?} × {} realizations, {} of {} disks found",
-            c.px_per_d,
-            c.size_ratio,
-            c.fringes,
-            m.case.pictures,
-            m.case.sizes,
-            m.case.realizations,
-            m.found_disks,
-            m.true_disks
+            "  {:>8} {:>22} {:>22} {:>7} {:>7}   {against}",
+            name,
+            list(&route.s_max, 1),
+            list_opt(&route.f_p),
+            fmt(route.phi, 3),
+            fmt(route.d_f, 3),
+        );
+    }
+    let listed = |v: &[f64]| {
+        v.iter()
+            .map(|d| format!("{d:+.2}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    for s in &c.span_shifts {
+        println!(
+            "  L = {}: each realization's spanning threshold minus the truth's, fitted {} | G² {}",
+            s.size,
+            listed(&s.fitted),
+            listed(&s.g2)
         );
         println!(
-            "  {:>8} {:>22} {:>22} {:>7} {:>7}   against the truth",
-            "route", "S_max per size", "f_p per size", "φ", "D_f"
-        );
-        for (name, route, agreement) in [
-            ("truth", &m.truth, None),
-            ("fitted", &m.fitted, Some(&m.fitted_agreement)),
-            ("G²", &m.g2, Some(&m.g2_agreement)),
-            (
-                "fit/true",
-                &m.fitted_on_truth,
-                Some(&m.fitted_on_truth_agreement),
-            ),
-        ] {
-            let against = agreement.map_or(String::new(), |a| {
-                format!(
-                    "f_p {:.3}, S_max {:.0}%, φ {:.3}, D_f {:.3}",
-                    a.f_p,
-                    100.0 * a.s_max,
-                    a.phi,
-                    a.d_f
-                )
-            });
-            println!(
-                "  {:>8} {:>22} {:>22} {:>7} {:>7}   {against}",
-                name,
-                list(&route.s_max, 1),
-                list_opt(&route.f_p),
-                fmt(route.phi, 3),
-                fmt(route.d_f, 3),
-            );
-        }
-        println!(
-            "  per disk: {:.1}% of the true disks without a fitted force, median |Δf| {:.3} ⟨f⟩",
-            100.0 * m.unfitted_fraction,
-            m.median_force_error
-        );
-        let listed = |v: &[f64]| {
-            v.iter()
-                .map(|d| format!("{d:+.2}"))
+            "          its mean fitted force over the true mean {}",
+            s.mean_force_ratio
+                .iter()
+                .map(|r| format!("{r:.3}"))
                 .collect::<Vec<_>>()
                 .join(" ")
-        };
-        for s in &m.span_shifts {
-            println!(
-                "  L = {}: each realization's spanning threshold minus the truth's, fitted {} | G² {}",
-                s.size,
-                listed(&s.fitted),
-                listed(&s.g2)
-            );
-        }
-        if EnsembleTargets::apply(c) {
-            let miss = m.fitted_agreement.misses();
-            if miss.is_empty() {
-                println!("  the fitted forces meet every target");
-            } else {
-                failed += 1;
-                println!("  misses: {}", miss.join(", "));
-            }
-        } else {
-            println!("  (no targets below 40 px/d or above 2 fringes)");
-        }
+        );
     }
-    finish(args, &results, failed)?;
-    println!("{} cases compared", results.len());
-    Ok(())
+}
+
+/// Prints one ensemble case's comparisons and verdict; true when it misses a target.
+fn print_ensemble(m: &EnsembleMetrics) -> bool {
+    let mut missed = false;
+    let c = &m.case.look;
+    println!(
+        "px/d {} q {} fringes {} ({:?}): L = {:?} × {} realizations, {} of {} disks found",
+        c.px_per_d,
+        c.size_ratio,
+        c.fringes,
+        m.case.pictures,
+        m.case.sizes,
+        m.case.realizations,
+        m.found_disks,
+        m.true_disks
+    );
+    for (heading, comparison) in [
+        ("every disk", &m.all),
+        (
+            "the pinched corner disks (on two perpendicular walls) left out",
+            &m.corners_left_out,
+        ),
+    ] {
+        println!("  {heading}:");
+        print_comparison(comparison);
+    }
+    println!(
+        "  per disk: {:.1}% of the true disks without a fitted force, median |Δf| {:.3} ⟨f⟩",
+        100.0 * m.unfitted_fraction,
+        m.median_force_error
+    );
+    if EnsembleTargets::apply(c) {
+        let miss = m.all.fitted_agreement.misses();
+        if miss.is_empty() {
+            println!("  the fitted forces meet every target");
+        } else {
+            missed = true;
+            println!("  misses: {}", miss.join(", "));
+        }
+    } else {
+        println!("  (no targets below 40 px/d or above 2 fringes)");
+    }
+    missed
 }

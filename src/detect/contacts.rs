@@ -151,9 +151,9 @@ pub fn contacts(
 /// The default largest gap between a disk's rim and a side of the container for a wall contact,
 /// pixels: the contact tolerance plus a quarter of the smallest class's diameter. A wall of
 /// disks (the simulator's, after the paper) lets a disk sit in the dip between two wall disks,
-/// up to ≈ 0.13 diameters past the inner face and further in a squeezed corner, while the
-/// packing's bounding box is set by the deepest such disk; the second row of disks lies ≳ 0.8
-/// diameters further in.
+/// up to ≈ 0.13 diameters past the inner face (and further in a squeezed corner), while the
+/// domain's side lies along the median rim of the outer layer; the second row of disks lies
+/// ≳ 0.8 diameters further in.
 pub fn default_wall_tol_px(classes: &[RadiusRange]) -> f64 {
     default_tol_px(classes) + 0.25 * super::disks::smallest_diameter(classes)
 }

@@ -277,15 +277,75 @@ pub fn find(
     })
 }
 
-/// The packing's domain: the region of interest, or the bounding box of the disks.
+/// The packing's domain: the region of interest, or the box of the packing's outer layers.
 fn domain(detection: &Detection, region: Region) -> Domain {
     match region {
         Region::Roi(roi) => roi,
-        _ => Domain::around(
-            detection
+        _ => outer_layers_box(
+            &detection
                 .disks
                 .iter()
-                .map(|d| [d.circle.x, d.circle.y, d.circle.r]),
+                .map(|d| [d.circle.x, d.circle.y, d.circle.r])
+                .collect::<Vec<_>>(),
         ),
+    }
+}
+
+/// The box whose sides lie along the packing's outer layers: each side at the median rim of
+/// the disks whose rims come within one mean radius of the outermost rim on that side. The
+/// bounding box would be set by the one disk pushed furthest out: in the simulator's corners,
+/// where two wall rows cross, a squeezed disk sits a third of a diameter past both walls and
+/// would move two sides off the whole wall row (and its wall contacts with them).
+fn outer_layers_box(disks: &[[f64; 3]]) -> Domain {
+    let bounds = Domain::around(disks.iter().copied());
+    if disks.is_empty() {
+        return bounds;
+    }
+    let reach = disks.iter().map(|d| d[2]).sum::<f64>() / disks.len() as f64;
+    // Each side as the rims' distances inward from the bounding box's side.
+    let side = |depth: &dyn Fn(&[f64; 3]) -> f64| {
+        let mut layer: Vec<f64> = disks.iter().map(depth).filter(|&d| d <= reach).collect();
+        layer.sort_by(f64::total_cmp);
+        layer[layer.len() / 2]
+    };
+    // Every centre stays inside, as the frame format requires.
+    let centres = Domain::around(disks.iter().map(|&[x, y, _]| [x, y, 0.0]));
+    Domain {
+        x0: (bounds.x0 + side(&|d| d[0] - d[2] - bounds.x0)).min(centres.x0),
+        y0: (bounds.y0 + side(&|d| d[1] - d[2] - bounds.y0)).min(centres.y0),
+        x1: (bounds.x1 - side(&|d| bounds.x1 - d[0] - d[2])).max(centres.x1),
+        y1: (bounds.y1 - side(&|d| bounds.y1 - d[1] - d[2])).max(centres.y1),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::outer_layers_box;
+
+    #[test]
+    fn a_disk_squeezed_past_two_walls_does_not_move_the_sides() {
+        // A 6 × 6 square crystal of radius-10 disks filling [0, 120]², its bottom-left disk
+        // squeezed 6 px past the left and bottom walls, and one disk of the top row 4 px past
+        // the top wall, as in the dip between two wall disks.
+        let mut disks: Vec<[f64; 3]> = (0..36)
+            .map(|k| {
+                [
+                    10.0 + 20.0 * (k % 6) as f64,
+                    10.0 + 20.0 * (k / 6) as f64,
+                    10.0,
+                ]
+            })
+            .collect();
+        disks[0] = [4.0, 4.0, 10.0];
+        disks[33][1] += 4.0;
+        let b = outer_layers_box(&disks);
+        for (side, want) in [(b.x0, 0.0), (b.y0, 0.0), (b.x1, 120.0), (b.y1, 120.0)] {
+            assert!((side - want).abs() < 1e-9, "{b:?}");
+        }
+        assert!(outer_layers_box(&[]).x0.is_infinite());
+        // Every centre stays inside the box, whatever sticks out.
+        disks.extend([[-3.0, 60.0, 2.0], [-2.0, 80.0, 2.0], [-2.5, 100.0, 2.0]]);
+        let b = outer_layers_box(&disks);
+        assert!(disks.iter().all(|d| d[0] >= b.x0), "{b:?}");
     }
 }

@@ -194,10 +194,11 @@ fn fits_well(fit: &DiskFit) -> bool {
     fit.rms <= inversion::RETRY_RMS
 }
 
-/// Refits every disk whose fit stayed poor from two starts its neighbours give: each contact
+/// Refits every disk whose fit stayed poor from three starts its neighbours give: each contact
 /// it shares with a fitted disk at that disk's (f_n, f_t) of it (Newton's third law), its wall
-/// contacts at its own; and only the well-fitted neighbours' values, with the rest
-/// [`balanced`].
+/// contacts at its own; the well-fitted neighbours' values with the rest [`balanced`]; and every
+/// fitted neighbour's values with the rest (its wall contacts, where a poorly fitted neighbour
+/// would leave more than two loads unknown) balanced.
 fn refit_from_neighbours(
     stress: &GreyImage,
     layout: &ContactLayout,
@@ -210,8 +211,9 @@ fn refit_from_neighbours(
         .iter()
         .map(|f| f.as_ref().map_or(Vec::new(), DiskFit::loads))
         .collect();
-    let mut known: Vec<Vec<Option<[f64; 2]>>> =
-        shared.iter().map(|s| vec![None; s.len()]).collect();
+    let unknown =
+        || -> Vec<Vec<Option<[f64; 2]>>> { shared.iter().map(|s| vec![None; s.len()]).collect() };
+    let (mut from_good, mut from_fitted) = (unknown(), unknown());
     for (&[i, j], &[a, b]) in layout.pairs.iter().zip(&layout.slots().0) {
         if let (Some(fi), Some(fj)) = (&fits[i], &fits[j]) {
             let (of_j, of_i) = (
@@ -220,34 +222,43 @@ fn refit_from_neighbours(
             );
             shared[i][a] = of_j;
             shared[j][b] = of_i;
+            from_fitted[i][a] = Some(of_j);
+            from_fitted[j][b] = Some(of_i);
             if fits_well(fj) {
-                known[i][a] = Some(of_j);
+                from_good[i][a] = Some(of_j);
             }
             if fits_well(fi) {
-                known[j][b] = Some(of_i);
+                from_good[j][b] = Some(of_i);
             }
         }
     }
     fits.par_iter()
         .zip(&layout.disks)
         .zip(points)
-        .zip(shared.into_par_iter().zip(&known))
-        .map(|(((fit, &[x, y, r]), points), (shared, known))| {
-            let fit = fit.clone()?;
-            if fits_well(&fit) {
-                return Some(fit);
-            }
-            let balanced = balanced([x, y], points, known, &fit.loads());
-            Some(inversion::refit(
-                stress,
-                (x, y, r),
-                margin_px,
-                points,
-                optics,
-                &[shared, balanced],
-                fit,
-            ))
-        })
+        .zip(shared.into_par_iter().zip(&from_good).zip(&from_fitted))
+        .map(
+            |(((fit, &[x, y, r]), points), ((shared, from_good), from_fitted))| {
+                let fit = fit.clone()?;
+                if fits_well(&fit) {
+                    return Some(fit);
+                }
+                let own = fit.loads();
+                let starts = [
+                    balanced([x, y], points, from_good, &own),
+                    balanced([x, y], points, from_fitted, &own),
+                    shared,
+                ];
+                Some(inversion::refit(
+                    stress,
+                    (x, y, r),
+                    margin_px,
+                    points,
+                    optics,
+                    &starts,
+                    fit,
+                ))
+            },
+        )
         .collect()
 }
 

@@ -8,7 +8,7 @@
 
 use super::{camera, match_disks, packing, quantize, settings, Case, ValidationError};
 use crate::analysis::network::Network;
-use crate::analysis::{self, AnalysisOptions, Report, SizeGroup};
+use crate::analysis::{self, corners, AnalysisOptions, Report, SizeGroup};
 use crate::frame::Frame;
 use crate::picture::{self, Channel, GreyImage};
 use crate::pipeline;
@@ -152,15 +152,9 @@ impl EnsembleTargets {
     }
 }
 
-/// The three routes of one ensemble and how they agree.
+/// The routes of one ensemble analysed on one set of disks, and how they agree with the truth.
 #[derive(Clone, Debug, Serialize)]
-pub struct EnsembleMetrics {
-    /// The case.
-    pub case: EnsembleCase,
-    /// True disks over the ensemble.
-    pub true_disks: usize,
-    /// Disks the pipeline found.
-    pub found_disks: usize,
+pub struct Comparison {
     /// The true forces.
     pub truth: RouteSummary,
     /// The fitted forces.
@@ -175,13 +169,31 @@ pub struct EnsembleMetrics {
     pub g2_agreement: Agreement,
     /// Fitted forces on the true network against truth.
     pub fitted_on_truth_agreement: Agreement,
+    /// Per size, each realization's shift of its spanning threshold from the truth's.
+    pub span_shifts: Vec<SpanShifts>,
+}
+
+/// An ensemble's routes, with every disk and with the pinched corner disks left out.
+#[derive(Clone, Debug, Serialize)]
+pub struct EnsembleMetrics {
+    /// The case.
+    pub case: EnsembleCase,
+    /// True disks over the ensemble.
+    pub true_disks: usize,
+    /// Disks the pipeline found.
+    pub found_disks: usize,
     /// Per disk, with each frame's forces in units of its mean: the fraction of true disks
     /// whose fitted force is 0 (not detected, cut by the picture's edge, or not fitted).
     pub unfitted_fraction: f64,
     /// The median of |f_fitted − f_true| over the true disks, in units of the mean force.
     pub median_force_error: f64,
-    /// Per size, each realization's shift of its spanning threshold from the truth's.
-    pub span_shifts: Vec<SpanShifts>,
+    /// Every disk (the targets are judged here).
+    pub all: Comparison,
+    /// Without the disks the true frame has pressed by two perpendicular walls
+    /// ([`corners::corner_disks`]) — in every route, with their contacts: the protocol's wall
+    /// rows pass through each other at the corners and load those disks with 5–8 ⟨f⟩, tens of
+    /// fringes that no fit resolves, and each one's missing force lowers its frame's mean.
+    pub corners_left_out: Comparison,
 }
 
 /// How far each realization of one size moves its spanning threshold (the largest F̄ at which
@@ -195,15 +207,47 @@ pub struct SpanShifts {
     pub fitted: Vec<f64>,
     /// With G² alone minus truth.
     pub g2: Vec<f64>,
+    /// The image frame's mean fitted force over its true frame's, per realization: F̄ is in
+    /// units of the frame's mean, so a mean 5% low moves every F̄ and the threshold 5% up.
+    pub mean_force_ratio: Vec<f64>,
 }
 
 /// The three frames of one packing: truth, fitted forces, G².
+#[derive(Clone)]
 struct Triple {
     l: usize,
     truth: Frame,
     fitted: Frame,
     g2: Frame,
     fitted_on_truth: Frame,
+    /// For each detected disk, the true disk it was matched to.
+    matched: Vec<Option<usize>>,
+}
+
+impl Triple {
+    /// The frames without the true frame's corner disks and the detected disks on them.
+    fn without_corners(&self) -> Triple {
+        let corners = corners::corner_disks(&self.truth);
+        let on_corners: Vec<usize> = (0..self.matched.len())
+            .filter(|&d| self.matched[d].is_some_and(|k| corners.binary_search(&k).is_ok()))
+            .collect();
+        let mut matched = self.matched.clone();
+        for &d in on_corners.iter().rev() {
+            matched.remove(d);
+        }
+        let kept: Vec<usize> = (0..self.truth.particles.len())
+            .filter(|k| corners.binary_search(k).is_err())
+            .collect();
+        let renumber = |k: usize| kept.binary_search(&k).ok();
+        Triple {
+            l: self.l,
+            truth: corners::without(&self.truth, &corners),
+            fitted: corners::without(&self.fitted, &on_corners),
+            g2: corners::without(&self.g2, &on_corners),
+            fitted_on_truth: corners::without(&self.fitted_on_truth, &corners),
+            matched: matched.into_iter().map(|m| m.and_then(renumber)).collect(),
+        }
+    }
 }
 
 /// Renders `truth` at the case's look and reads it back twice.
@@ -235,8 +279,9 @@ fn read_back(
         .force
         .iter_mut()
         .for_each(|f| *f = 0.0);
-    for (d, k) in match_disks(&r.truth, &analysed).into_iter().enumerate() {
-        if let Some(k) = k {
+    let matched = match_disks(&r.truth, &analysed);
+    for (d, k) in matched.iter().enumerate() {
+        if let Some(k) = *k {
             fitted_on_truth.particles.force[k] = analysed.frame.particles.force[d];
         }
     }
@@ -246,6 +291,7 @@ fn read_back(
         fitted: analysed.frame,
         g2: g2.frame,
         fitted_on_truth,
+        matched,
     })
 }
 
@@ -315,19 +361,6 @@ pub fn run_ensemble(
             t
         })
         .collect::<Result<_, _>>()?;
-    let options = AnalysisOptions::default();
-    let route = |pick: fn(&Triple) -> &Frame| -> Result<RouteSummary, ValidationError> {
-        let frames: Vec<(usize, &Frame)> = triples.iter().map(|t| (t.l, pick(t))).collect();
-        Ok(RouteSummary::of(&analyse_route(
-            &frames,
-            &case.sizes,
-            &options,
-        )?))
-    };
-    let truth = route(|t| &t.truth)?;
-    let fitted = route(|t| &t.fitted)?;
-    let g2 = route(|t| &t.g2)?;
-    let fitted_on_truth = route(|t| &t.fitted_on_truth)?;
     let (mut errors, mut unfitted) = (Vec::new(), 0usize);
     for t in &triples {
         let normalised = |f: &[f64]| {
@@ -341,12 +374,40 @@ pub fn run_ensemble(
             errors.push((a - b).abs());
         }
     }
+    errors.sort_by(f64::total_cmp);
+    let median_force_error = errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN);
+    let unfitted_fraction = unfitted as f64 / errors.len().max(1) as f64;
+    let without: Vec<Triple> = triples.iter().map(Triple::without_corners).collect();
+    Ok(EnsembleMetrics {
+        unfitted_fraction,
+        median_force_error,
+        case: case.clone(),
+        true_disks: triples.iter().map(|t| t.truth.particles.len()).sum(),
+        found_disks: triples.iter().map(|t| t.fitted.particles.len()).sum(),
+        all: compare(&triples, &case.sizes)?,
+        corners_left_out: compare(&without, &case.sizes)?,
+    })
+}
+
+/// The four routes of `triples` analysed by size and compared with the truth.
+fn compare(triples: &[Triple], sizes: &[usize]) -> Result<Comparison, ValidationError> {
+    let options = AnalysisOptions::default();
+    let route = |pick: fn(&Triple) -> &Frame| -> Result<RouteSummary, ValidationError> {
+        let frames: Vec<(usize, &Frame)> = triples.iter().map(|t| (t.l, pick(t))).collect();
+        Ok(RouteSummary::of(&analyse_route(&frames, sizes, &options)?))
+    };
+    let truth = route(|t| &t.truth)?;
+    let fitted = route(|t| &t.fitted)?;
+    let g2 = route(|t| &t.g2)?;
+    let fitted_on_truth = route(|t| &t.fitted_on_truth)?;
+    let mean = |f: &Frame| f.particles.force.iter().sum::<f64>() / f.particles.len().max(1) as f64;
     let mut span_shifts = Vec::new();
-    for &l in &case.sizes {
+    for &l in sizes {
         let mut shifts = SpanShifts {
             size: l,
             fitted: Vec::new(),
             g2: Vec::new(),
+            mean_force_ratio: Vec::new(),
         };
         for t in triples.iter().filter(|t| t.l == l) {
             let [truth_span, ..] = super::percolation_summary(&t.truth)?;
@@ -356,19 +417,13 @@ pub fn run_ensemble(
             shifts
                 .g2
                 .push(super::percolation_summary(&t.g2)?[0] - truth_span);
+            shifts
+                .mean_force_ratio
+                .push(mean(&t.fitted_on_truth) / mean(&t.truth));
         }
         span_shifts.push(shifts);
     }
-    errors.sort_by(f64::total_cmp);
-    let median_force_error = errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN);
-    let unfitted_fraction = unfitted as f64 / errors.len().max(1) as f64;
-    Ok(EnsembleMetrics {
-        span_shifts,
-        unfitted_fraction,
-        median_force_error,
-        case: case.clone(),
-        true_disks: triples.iter().map(|t| t.truth.particles.len()).sum(),
-        found_disks: triples.iter().map(|t| t.fitted.particles.len()).sum(),
+    Ok(Comparison {
         fitted_agreement: Agreement::between(&fitted, &truth),
         g2_agreement: Agreement::between(&g2, &truth),
         fitted_on_truth_agreement: Agreement::between(&fitted_on_truth, &truth),
@@ -376,5 +431,62 @@ pub fn run_ensemble(
         fitted,
         g2,
         fitted_on_truth,
+        span_shifts,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::{Wall, WallContacts};
+    use crate::synthetic;
+
+    #[test]
+    fn leaving_the_corners_out_drops_them_from_every_route_and_keeps_the_matching() {
+        // A 4 × 4 crystal pressed into its bottom-left (disk 0) and bottom-right (disk 3)
+        // corners; the "detected" frame lists the disks in reverse order and misses disk 5.
+        let mut truth = synthetic::square_crystal(4, 1.0);
+        truth.walls = Some(WallContacts {
+            particle: vec![0, 0, 1, 3, 3],
+            wall: vec![
+                Wall::Left,
+                Wall::Bottom,
+                Wall::Bottom,
+                Wall::Bottom,
+                Wall::Right,
+            ],
+            normal: vec![1.0; 5],
+            tangential: vec![0.0; 5],
+        });
+        let order: Vec<usize> = (0..16).rev().filter(|&k| k != 5).collect();
+        let mut detected = truth.clone();
+        detected.particles = Default::default();
+        for &k in &order {
+            let p = &truth.particles;
+            detected
+                .particles
+                .push(k as u64, p.x[k], p.y[k], p.r[k], p.force[k]);
+        }
+        detected.contacts = Default::default();
+        detected.walls = None;
+        let triple = Triple {
+            l: 4,
+            truth: truth.clone(),
+            fitted: detected.clone(),
+            g2: detected,
+            fitted_on_truth: truth,
+            matched: order.iter().map(|&k| Some(k)).collect(),
+        };
+        let cut = triple.without_corners();
+        assert_eq!(cut.truth.particles.len(), 14);
+        assert_eq!(cut.fitted_on_truth.particles.len(), 14);
+        assert_eq!(cut.fitted.particles.len(), 13);
+        assert_eq!(cut.g2.particles.len(), 13);
+        for (d, k) in cut.matched.iter().enumerate() {
+            let k = k.expect("every detected disk left is matched");
+            assert_eq!(cut.fitted.particles.x[d], cut.truth.particles.x[k]);
+            assert_eq!(cut.fitted.particles.y[d], cut.truth.particles.y[k]);
+        }
+        assert!(corners::corner_disks(&cut.truth).is_empty());
+    }
 }
