@@ -83,8 +83,11 @@ pub fn assemble(found: &Found, forces: &Forces, describe: Map<String, Value>) ->
     meta.extra = describe;
     meta.extra
         .insert("area_fraction".into(), json!(area / found.domain.area()));
+    if let Some(optics) = &forces.optics {
+        meta.extra.insert("fit_optics".into(), json!(optics));
+    }
     let how = if forces.fits.is_some() {
-        "fitted to each disk's fringe pattern (--optics): a contact's fn, ft are the means of its two disks' fits"
+        "fitted to each disk's fringe pattern: a contact's fn, ft are the means of its two disks' fits"
     } else {
         "not measured: fn = ft = 0 in contacts.csv and walls.csv"
     };

@@ -527,6 +527,94 @@ fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
     assert_refused(&out, "bad_optics.json", "fringe_value", &refused);
 }
 
+/// Without an optics file, `--fringe-value` (N/m) and `--px-per-m` fit the forces with optics
+/// measured on the picture: the polariscope, the levels between and inside the disks come out as
+/// the renderer's, the forces rank like the truth in the truth's units (the renderer's fringe
+/// value, per pixel, is the ratio of the two flags), both sides of a contact agree, and
+/// `--fit-forces` alone gives the same forces in fringe units.
+#[test]
+fn detect_without_optics_measures_them_on_the_picture_and_fits_the_forces() {
+    let tmp = util::tempdir();
+    let dir = rendered(tmp.path());
+    let given: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("optics.json")).unwrap()).unwrap();
+    let per_px = given["fringe_value"].as_f64().unwrap();
+    let polar = dir.join("polar.png");
+    let detect = |flags: &[&str], out_dir: &Path| {
+        let mut args = vec![
+            "detect",
+            polar.to_str().unwrap(),
+            "--bright",
+            "bright.png",
+            "--diameter-px",
+            "40",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ];
+        args.extend(flags);
+        util::run(&args)
+    };
+    let (fringe_value, px_per_m) = (format!("{}", per_px * 2000.0), "2000");
+    let newtons = tmp.path().join("newtons");
+    let out = detect(
+        &["--fringe-value", &fringe_value, "--px-per-m", px_per_m],
+        &newtons,
+    );
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    let meta: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(newtons.join("polar").join("frame.json")).unwrap(),
+    )
+    .unwrap();
+    let measured = &meta["fit_optics"];
+    assert_eq!(measured["polariscope"], given["polariscope"]);
+    for level in ["background", "light_leak", "intensity"] {
+        let (m, g) = (
+            measured[level].as_f64().unwrap(),
+            given[level].as_f64().unwrap(),
+        );
+        assert!((m - g).abs() < 0.04, "{level}: measured {m}, rendered {g}");
+    }
+    let truth = photonet::frame::Frame::read(&dir.join("truth")).unwrap();
+    let found = photonet::frame::Frame::read(&newtons.join("polar")).unwrap();
+    let (t, p) = (&truth.particles, &found.particles);
+    let fitted = &p.extra.iter().find(|c| c.name == "fitted").unwrap().values;
+    let (true_f, fit_f): (Vec<f64>, Vec<f64>) = (0..p.len())
+        .filter(|&k| fitted[k] == 1.0)
+        .map(|k| {
+            let n = (0..t.len())
+                .min_by(|&a, &b| {
+                    let da = (t.x[a] - p.x[k]).hypot(t.y[a] - p.y[k]);
+                    da.total_cmp(&(t.x[b] - p.x[k]).hypot(t.y[b] - p.y[k]))
+                })
+                .unwrap();
+            (t.force[n], p.force[k])
+        })
+        .unzip();
+    assert!(true_f.len() > p.len() * 3 / 4, "{} fitted", true_f.len());
+    let ranks = photonet::stress::calibration::spearman(&true_f, &fit_f);
+    assert!(ranks > 0.9, "disk forces rank at {ranks}");
+    let ratio = fit_f.iter().sum::<f64>() / true_f.iter().sum::<f64>();
+    assert!((ratio - 1.0).abs() < 0.2, "fitted / true = {ratio}");
+    let two_sided = photonet::bench::photos::two_sided_difference(&found).unwrap();
+    assert!(two_sided < 0.1, "both sides differ by {two_sided} (median)");
+
+    // Fringe units: the same fits, divided by the fringe value per pixel.
+    let units = tmp.path().join("units");
+    let out = detect(&["--fit-forces"], &units);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    let in_units = photonet::frame::Frame::read(&units.join("polar")).unwrap();
+    let total = |f: &photonet::frame::Frame| f.particles.force.iter().sum::<f64>();
+    let scale = total(&found) / total(&in_units);
+    assert!(
+        (scale / per_px - 1.0).abs() < 0.02,
+        "{scale} against {per_px}"
+    );
+
+    let refused = tmp.path().join("refused");
+    let out = detect(&["--fringe-value", "0", "--px-per-m", "2000"], &refused);
+    assert_refused(&out, "--fringe-value", "must be > 0", &refused);
+}
+
 #[test]
 fn each_bad_picture_is_reported_and_the_rest_of_the_batch_is_processed() {
     let tmp = util::tempdir();

@@ -84,6 +84,9 @@ pub struct Reference {
     pub disks: Vec<RefDisk>,
     /// Contacts (smaller index first), when the reference lists them.
     pub contacts: Option<HashSet<(usize, usize)>>,
+    /// The material's fringe value (N/m) and the picture's scale (pixels per metre), when the
+    /// reference gives them (PeGS `fsigma`, and `r_px` over `rm_m`).
+    pub fringe: Option<(f64, f64)>,
 }
 
 /// Splits a line of a comma, tab or space separated table.
@@ -144,6 +147,9 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
     let (x, y, r) = (x?, y?, r?);
     let named = |name: &str| header.iter().position(|h| h == name);
     let (id, g2, f) = (named("id"), named("g2"), named("f"));
+    let (fsigma, radius_m) = (named("fsigma"), named("rm_m"));
+    let mut fringe_values = Vec::new();
+    let mut scales = Vec::new();
     let mut disks = Vec::with_capacity(rows.len());
     for (k, row) in rows.iter().enumerate() {
         let at = |c: usize| {
@@ -155,6 +161,12 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
             c.and_then(|c| row.get(c).copied())
                 .filter(|v| v.is_finite())
         };
+        if let (Some(f), Some(m)) = (optional(fsigma), optional(radius_m)) {
+            if f > 0.0 && m > 0.0 {
+                fringe_values.push(f);
+                scales.push(at(r)? / m);
+            }
+        }
         disks.push(RefDisk {
             x: at(x)?,
             y: at(y)?,
@@ -175,7 +187,17 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
     } else {
         None
     };
-    Ok(Some(Reference { disks, contacts }))
+    // One material and one camera per photo: the medians of the disks' values.
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let fringe = (!fringe_values.is_empty()).then(|| (median(fringe_values), median(scales)));
+    Ok(Some(Reference {
+        disks,
+        contacts,
+        fringe,
+    }))
 }
 
 /// PeGS's neighbour list: `id, neighbour, …`, a negative neighbour being a wall.
@@ -226,6 +248,9 @@ pub struct PhotoScore {
     pub g2_spearman: Option<f64>,
     /// Spearman of our force with the reference's fitted force.
     pub force_spearman: Option<f64>,
+    /// With fitted forces: the median over contacts fitted on both disks of
+    /// |fn_i − fn_j| / ((fn_i + fn_j)/2), the two sides' disagreement (Newton's third law).
+    pub two_sided: Option<f64>,
 }
 
 /// For each reference disk, the detected disk matching it: nearest centre within 0.25 r and
@@ -319,7 +344,24 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         contact_precision,
         g2_spearman: g2_column.and_then(|c| rank(|d| d.g2, &c.values)),
         force_spearman: rank(|d| d.force, &p.force),
+        two_sided: two_sided_difference(frame),
     }
+}
+
+/// The median relative difference of the contacts' fn as fitted on either disk (`fn_i`,
+/// `fn_j` in contacts.csv) over the contacts where both sides carry load; `None` without them.
+pub fn two_sided_difference(frame: &Frame) -> Option<f64> {
+    let column = |name: &str| frame.contacts.extra.iter().find(|c| c.name == name);
+    let (a, b) = (column("fn_i")?, column("fn_j")?);
+    let mut d: Vec<f64> = a
+        .values
+        .iter()
+        .zip(&b.values)
+        .filter(|(a, b)| **a > 0.0 && **b > 0.0)
+        .map(|(a, b)| (a - b).abs() / (0.5 * (a + b)))
+        .collect();
+    d.sort_by(f64::total_cmp);
+    d.get(d.len() / 2).copied()
 }
 
 /// A series' reference: each frame's disks with their ids, frames in order (PeGS2's
@@ -550,6 +592,7 @@ mod tests {
             })
             .collect(),
             contacts: None,
+            fringe: None,
         };
         // Shifted by (3, −2): all within 0.25 r; the third's radius is 30% off; one extra disk.
         let detected = frame(&[

@@ -130,7 +130,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         .transpose()?;
     let work = tempfile::tempdir().context("cannot create a temporary folder")?;
     println!(
-        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>7}  note",
+        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7}  note",
         "photo",
         "found/ref",
         "recall",
@@ -140,7 +140,9 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         "c.prec",
         "G² ρ",
         "F ρ",
-        "time s"
+        "2-side",
+        "time s",
+        "s/disk"
     );
     let mut below = Vec::new();
     let mut reached = Vec::new();
@@ -148,11 +150,16 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         let image = args.dir.join(&case.image);
         let out = work.path().join(format!("case{k}"));
         let start = Instant::now();
-        let case_args = if args.estimate_sizes {
+        let reference = photos::read_reference(case, &args.dir)?;
+        let mut case_args = if args.estimate_sizes {
             without_sizes(&case.args)
         } else {
             case.args.clone()
         };
+        // Where the reference gives the material and the scale, the forces are fitted in newtons.
+        if let Some((fringe_value, px_per_m)) = reference.as_ref().and_then(|r| r.fringe) {
+            case_args += &format!(" --fringe-value {fringe_value} --px-per-m {px_per_m}");
+        }
         let mut sizes = None;
         let detected = detect_args(&image.display().to_string(), &case_args, &out)
             .and_then(|a| detect::run_one(&a))
@@ -161,7 +168,6 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
                 Ok(Frame::read(&dir)?)
             });
         let seconds = start.elapsed().as_secs_f64();
-        let reference = photos::read_reference(case, &args.dir)?;
         let (score, note) = match (&detected, &reference) {
             (Ok(frame), Some(r)) => (photos::score(r, frame), String::new()),
             (Ok(frame), None) => (
@@ -185,7 +191,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         };
         let has_reference = reference.is_some();
         println!(
-            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>7.1}  {}",
+            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7.1} {:>7.3}  {}",
             case.name,
             format!("{}/{}", score.found, score.reference),
             if has_reference {
@@ -203,7 +209,9 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
             fmt(score.contact_precision, 2),
             fmt(score.g2_spearman, 2),
             fmt(score.force_spearman, 2),
+            fmt(score.two_sided, 2),
             seconds,
+            seconds / score.found.max(1) as f64,
             note
         );
         if has_reference {

@@ -102,6 +102,20 @@ pub struct DetectArgs {
     /// walls.csv get the fitted fn, ft.
     #[arg(long)]
     pub optics: Option<PathBuf>,
+    /// Fit each disk's contact forces with optics measured on the picture itself (polariscope,
+    /// the level between the disks, the range of levels in them; 1 px blur), for pictures
+    /// without an optics file. Forces are in fringe units (f_σ × px: multiply by the material's
+    /// fringe value in N/m and divide by the pixels per metre for newtons) unless
+    /// --fringe-value and --px-per-m are given.
+    #[arg(long, conflicts_with = "optics")]
+    pub fit_forces: bool,
+    /// The material's fringe value f_σ, N/m per fringe (with --px-per-m; implies --fit-forces):
+    /// the fitted forces are then in newtons.
+    #[arg(long, requires = "px_per_m", conflicts_with = "optics")]
+    pub fringe_value: Option<f64>,
+    /// The picture's scale, pixels per metre (with --fringe-value).
+    #[arg(long, requires = "fringe_value")]
+    pub px_per_m: Option<f64>,
     /// The pictures are one experiment's frames, in the order of their names: link each
     /// frame's disks to the frames before it and write each disk's series-wide id as the
     /// `track` column of particles.csv (`id` stays the frame's own numbering).
@@ -224,6 +238,17 @@ impl DetectArgs {
             Some(path) => Some(Optics::load(path)?),
             None => None,
         };
+        let optics_from_picture = match (self.fringe_value, self.px_per_m) {
+            (Some(f), Some(scale)) => {
+                for (name, v) in [("--fringe-value", f), ("--px-per-m", scale)] {
+                    if !(v > 0.0 && v.is_finite()) {
+                        bail!("{name} {v}: must be > 0");
+                    }
+                }
+                Some(f / scale)
+            }
+            _ => self.fit_forces.then_some(1.0),
+        };
         // A calibration defines its measure: its margin unless another is asked for (refused
         // then, as is another channel).
         let stress_channel = self.stress_channel.unwrap_or(self.channel);
@@ -256,6 +281,7 @@ impl DetectArgs {
                 margin_px,
                 calibration,
                 optics,
+                optics_from_picture,
             },
         })
     }
@@ -460,6 +486,10 @@ fn analyse(
                 "contacts": found.rule,
                 "calibration": args.calibration.as_ref().map(|p| p.display().to_string()),
                 "optics": settings.stress.optics,
+                "optics_from_picture": settings.stress.optics_from_picture.map(|f| json!({
+                    "fringe_value_per_px": f,
+                    "force_units": if args.fringe_value.is_some() { "N" } else { "fringe value × px" },
+                })),
             }),
         );
         describe

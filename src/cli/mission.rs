@@ -191,6 +191,7 @@ fn photograph(
             margin_px: crate::stress::default_margin_px(smallest),
             calibration: None,
             optics: Some(cam.pixel_optics()),
+            optics_from_picture: None,
         },
     };
     let describe = |_: &_| {

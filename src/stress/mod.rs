@@ -7,6 +7,7 @@
 pub mod calibration;
 pub mod g2;
 pub mod inversion;
+pub mod measured_optics;
 pub mod shares;
 
 use crate::layout::ContactLayout;
@@ -30,6 +31,9 @@ pub struct StressSettings {
     pub calibration: Option<Calibration>,
     /// The optics, to fit each disk's contact forces to its fringe pattern (then the force).
     pub optics: Option<Optics>,
+    /// Without `optics`: fit the forces with optics measured on the picture
+    /// ([`measured_optics::from_picture`]) for this fringe value, f_σ per pixel.
+    pub optics_from_picture: Option<f64>,
 }
 
 /// A disk's calibrated force measure.
@@ -69,6 +73,8 @@ pub struct Forces {
     /// Each disk's force: the fitted total normal force with optics (0 where no fit), else the
     /// calibrated force, else G².
     pub force: Vec<f64>,
+    /// The optics the forces were fitted with (given, or measured on the picture).
+    pub optics: Option<Optics>,
 }
 
 /// Reads the forces of the disks and contacts of `layout` off `stress`; `edge[k]` says whether
@@ -102,7 +108,12 @@ pub fn measure(
             })
             .collect::<Vec<_>>()
     });
-    let fits = settings.optics.as_ref().map(|optics| {
+    let optics = settings.optics.or_else(|| {
+        settings
+            .optics_from_picture
+            .and_then(|f| measured_optics::from_picture(stress, &layout.disks, f))
+    });
+    let fits = optics.as_ref().map(|optics| {
         fit_all(
             stress,
             layout,
@@ -137,6 +148,7 @@ pub fn measure(
         (None, None) => g2.clone(),
     };
     Forces {
+        optics,
         shares,
         g2,
         calibrated,

@@ -251,6 +251,7 @@ pub fn settings(case: &Case, calibration: Option<Calibration>, optics: Option<Op
                 .unwrap_or_else(|| crate::stress::default_margin_px(smallest)),
             calibration,
             optics,
+            optics_from_picture: None,
         },
     }
 }
