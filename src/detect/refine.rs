@@ -34,6 +34,8 @@ pub struct Refined {
 const TUKEY_C: f64 = 4.685;
 /// Rim points this far off the fitted circle (pixels) do not count as support.
 const SUPPORT_TOLERANCE_PX: f64 = 1.0;
+/// … or this fraction of the radius, when larger.
+const SUPPORT_TOLERANCE_FRACTION: f64 = 0.02;
 
 /// Bilinear intensity at (x, y) in pixel coordinates (pixel centres at half-integers), or
 /// `None` outside the image.
@@ -240,7 +242,7 @@ pub fn refine(
             .iter()
             .filter(|&&(x, y)| {
                 (((x - fit.x).powi(2) + (y - fit.y).powi(2)).sqrt() - fit.r).abs()
-                    <= SUPPORT_TOLERANCE_PX
+                    <= SUPPORT_TOLERANCE_PX.max(SUPPORT_TOLERANCE_FRACTION * fit.r)
             })
             .count();
         c = fit;
