@@ -317,6 +317,42 @@ mod tests {
     }
 
     #[test]
+    fn a_large_disk_with_an_uneven_rim_is_supported_along_all_of_it() {
+        // A disk of radius 64 whose rim wanders ±1.1 px about the circle (a cut edge, a worn
+        // disk): within 2% of the radius more than 90% of the rays find it on the circle; a
+        // fixed 1 px tolerance gives 0.80 (measured).
+        let (w, h, x0, y0, r0) = (160, 160, 80.0, 80.0, 64.0);
+        let mut data = vec![0.1f32; w * h];
+        for row in 0..h {
+            for col in 0..w {
+                let (dx, dy) = (col as f64 + 0.5 - x0, row as f64 + 0.5 - y0);
+                let rim = r0 + 1.1 * (7.0 * dy.atan2(dx)).sin();
+                if dx.hypot(dy) <= rim {
+                    data[row * w + col] = 0.8;
+                }
+            }
+        }
+        let image = GreyImage {
+            width: w,
+            height: h,
+            data,
+        };
+        let fit = refine(
+            &image,
+            Circle {
+                x: x0,
+                y: y0,
+                r: r0,
+            },
+            &[],
+            0.05,
+        )
+        .expect("refines");
+        assert!((fit.circle.r - r0).abs() < 0.5, "{fit:?}");
+        assert!(fit.support > 0.9, "{fit:?}");
+    }
+
+    #[test]
     fn a_flat_image_has_no_rim() {
         let image = GreyImage {
             width: 40,
