@@ -16,6 +16,7 @@ use anyhow::{bail, Context};
 use clap::Args;
 use indicatif::ProgressBar;
 use photonet_sim::output;
+use photonet_sim::render::optics::Polariscope;
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -394,6 +395,8 @@ struct Analysed {
     detect_on: picture::GreyImage,
     /// The size classes estimated from the picture, when none were given.
     estimated: Option<Vec<RadiusRange>>,
+    /// Whether the force fit's optics were measured on the picture (no optics file).
+    optics_measured: bool,
 }
 
 /// What was written of one picture.
@@ -401,6 +404,8 @@ struct Written {
     disks: usize,
     contacts: usize,
     estimated: Option<Vec<RadiusRange>>,
+    /// The optics measured on the picture for the force fit.
+    measured_optics: Option<Optics>,
 }
 
 /// "MIN:MAX" of each class, as --radius takes them.
@@ -500,6 +505,7 @@ fn analyse(
         analysed,
         detect_on,
         estimated: estimate.map(|e| e.classes),
+        optics_measured: settings.stress.optics.is_none(),
     })
 }
 
@@ -523,6 +529,7 @@ fn write(done: &Analysed, target: &Path, inputs: &[PathBuf]) -> anyhow::Result<W
         disks: found.detection.disks.len(),
         contacts: found.contacts.len(),
         estimated: done.estimated.clone(),
+        measured_optics: analysed.forces.optics.filter(|_| done.optics_measured),
     })
 }
 
@@ -740,8 +747,20 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
                 let sizes = w.estimated.as_ref().map_or(String::new(), |c| {
                     format!(" (radii estimated from the picture: {} px)", ranges_text(c))
                 });
+                let optics = w.measured_optics.map_or(String::new(), |o| {
+                    format!(
+                        " (optics measured on the picture: {}, background {:.3}, light leak {:.3}, I₀ {:.3})",
+                        match o.polariscope {
+                            Polariscope::DarkField => "dark field",
+                            Polariscope::BrightField => "light field",
+                        },
+                        o.background,
+                        o.light_leak,
+                        o.intensity
+                    )
+                });
                 println!(
-                    "{}: {} disks (detected on {on}), {} contacts{sizes}",
+                    "{}: {} disks (detected on {on}), {} contacts{sizes}{optics}",
                     p.display(),
                     w.disks,
                     w.contacts
