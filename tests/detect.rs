@@ -721,9 +721,19 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
         // move no realization's threshold by more than half the mean force.
         let sizes: Vec<usize> = m.all.span_shifts.iter().map(|s| s.size).collect();
         assert_eq!(sizes, vec![6, 8]);
-        for s in &m.all.span_shifts {
+        for s in m
+            .all
+            .span_shifts
+            .iter()
+            .chain(&m.corners_left_out.span_shifts)
+        {
             assert_eq!((s.fitted.len(), s.g2.len()), (2, 2));
             assert!(s.fitted.iter().all(|d| d.abs() <= 0.5), "q = {q}: {s:?}");
+            // The fitted forces keep each frame's mean force, which sets the units of F̄.
+            assert!(
+                s.mean_force_ratio.iter().all(|r| (r - 1.0).abs() < 0.15),
+                "q = {q}: {s:?}"
+            );
         }
         let fitted = &m.all.fitted_agreement;
         assert!(
