@@ -688,7 +688,8 @@ fn each_bad_picture_is_reported_and_the_rest_of_the_batch_is_processed() {
 /// What the analysis sees, image route against truth on one small seeded ensemble per look
 /// (L = 6, 8, two realizations each, 30 px per diameter, one fringe at the mean force): every
 /// disk found; with the fitted forces f_p within 0.12 and S_max within 30% of the truth at each
-/// size, closer in f_p than G² alone; and one colour picture (disks in red, fringes in green)
+/// size, closer in f_p than G² alone, each frame's mean force within 15% of its truth's (with
+/// the pinched corners and without); and one colour picture (disks in red, fringes in green)
 /// giving exactly what the two grey pictures give. The targets (f_p 0.03, S_max 10%, φ
 /// 0.05, D_f 0.03) need 40 px/d and larger ensembles: `photonet validate --ensemble`.
 #[test]
