@@ -434,6 +434,39 @@ fn the_packing_region_edge_flags_calibration_and_contact_rules_do_what_they_say(
     }
 }
 
+/// For each disk of `found`, the disk of `truth` whose centre is nearest.
+fn nearest_true_disks(
+    truth: &photonet::frame::Frame,
+    found: &photonet::frame::Frame,
+) -> Vec<usize> {
+    let (t, p) = (&truth.particles, &found.particles);
+    (0..p.len())
+        .map(|k| {
+            (0..t.len())
+                .min_by(|&a, &b| {
+                    let da = (t.x[a] - p.x[k]).hypot(t.y[a] - p.y[k]);
+                    da.total_cmp(&(t.x[b] - p.x[k]).hypot(t.y[b] - p.y[k]))
+                })
+                .expect("the true frame has disks")
+        })
+        .collect()
+}
+
+/// The true and fitted forces of the disks of `found` that were fitted, each against the true
+/// disk `matched` gives it.
+fn fitted_against_truth(
+    truth: &photonet::frame::Frame,
+    found: &photonet::frame::Frame,
+    matched: &[usize],
+) -> (Vec<f64>, Vec<f64>) {
+    let p = &found.particles;
+    let fitted = &p.extra.iter().find(|c| c.name == "fitted").unwrap().values;
+    (0..p.len())
+        .filter(|&k| fitted[k] == 1.0)
+        .map(|k| (truth.particles.force[matched[k]], p.force[k]))
+        .unzip()
+}
+
 #[test]
 fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
     let tmp = util::tempdir();
@@ -457,21 +490,10 @@ fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
     assert!(out.status.success(), "{}", util::text(&out).1);
     let truth = photonet::frame::Frame::read(&dir.join("truth")).unwrap();
     let found = photonet::frame::Frame::read(&out_dir.join("polar")).unwrap();
-    let (t, p) = (&truth.particles, &found.particles);
-    let nearest = |x: f64, y: f64| {
-        (0..t.len())
-            .min_by(|&a, &b| {
-                let da = (t.x[a] - x).hypot(t.y[a] - y);
-                da.total_cmp(&(t.x[b] - x).hypot(t.y[b] - y))
-            })
-            .unwrap()
-    };
-    let matched: Vec<usize> = (0..p.len()).map(|k| nearest(p.x[k], p.y[k])).collect();
+    let p = &found.particles;
+    let matched = nearest_true_disks(&truth, &found);
     let fitted = &p.extra.iter().find(|c| c.name == "fitted").unwrap().values;
-    let (true_f, fit_f): (Vec<f64>, Vec<f64>) = (0..p.len())
-        .filter(|&k| fitted[k] == 1.0)
-        .map(|k| (t.force[matched[k]], p.force[k]))
-        .unzip();
+    let (true_f, fit_f) = fitted_against_truth(&truth, &found, &matched);
     assert!(true_f.len() > p.len() * 3 / 4, "{} fitted", true_f.len());
     // One fringe at the centre of a disk carrying the mean force (the renderer's default) leaves
     // the heaviest disks with several fringes and the fit more false minima; the neighbours'
@@ -576,20 +598,8 @@ fn detect_without_optics_measures_them_on_the_picture_and_fits_the_forces() {
     }
     let truth = photonet::frame::Frame::read(&dir.join("truth")).unwrap();
     let found = photonet::frame::Frame::read(&newtons.join("polar")).unwrap();
-    let (t, p) = (&truth.particles, &found.particles);
-    let fitted = &p.extra.iter().find(|c| c.name == "fitted").unwrap().values;
-    let (true_f, fit_f): (Vec<f64>, Vec<f64>) = (0..p.len())
-        .filter(|&k| fitted[k] == 1.0)
-        .map(|k| {
-            let n = (0..t.len())
-                .min_by(|&a, &b| {
-                    let da = (t.x[a] - p.x[k]).hypot(t.y[a] - p.y[k]);
-                    da.total_cmp(&(t.x[b] - p.x[k]).hypot(t.y[b] - p.y[k]))
-                })
-                .unwrap();
-            (t.force[n], p.force[k])
-        })
-        .unzip();
+    let p = &found.particles;
+    let (true_f, fit_f) = fitted_against_truth(&truth, &found, &nearest_true_disks(&truth, &found));
     assert!(true_f.len() > p.len() * 3 / 4, "{} fitted", true_f.len());
     let ranks = photonet::stress::calibration::spearman(&true_f, &fit_f);
     assert!(ranks > 0.9, "disk forces rank at {ranks}");

@@ -395,8 +395,8 @@ struct Analysed {
     detect_on: picture::GreyImage,
     /// The size classes estimated from the picture, when none were given.
     estimated: Option<Vec<RadiusRange>>,
-    /// Whether the force fit's optics were measured on the picture (no optics file).
-    optics_measured: bool,
+    /// The optics the force fit measured on the picture (without an optics file).
+    measured_optics: Option<Optics>,
 }
 
 /// What was written of one picture.
@@ -501,11 +501,15 @@ fn analyse(
     };
     let analysed = pipeline::analyse(&detect_on, &stress, bright.is_some(), settings, describe)
         .with_context(|| polar.display().to_string())?;
+    let measured_optics = analysed
+        .forces
+        .optics
+        .filter(|_| settings.stress.optics.is_none());
     Ok(Analysed {
         analysed,
         detect_on,
         estimated: estimate.map(|e| e.classes),
-        optics_measured: settings.stress.optics.is_none(),
+        measured_optics,
     })
 }
 
@@ -529,7 +533,7 @@ fn write(done: &Analysed, target: &Path, inputs: &[PathBuf]) -> anyhow::Result<W
         disks: found.detection.disks.len(),
         contacts: found.contacts.len(),
         estimated: done.estimated.clone(),
-        measured_optics: analysed.forces.optics.filter(|_| done.optics_measured),
+        measured_optics: done.measured_optics,
     })
 }
 

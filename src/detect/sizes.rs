@@ -123,10 +123,9 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     if most <= 0.0 {
         return Err(no_sizes(0));
     }
-    let mut k = scan
-        .iter()
-        .position(|b| b.1 >= GOOD_COVER * most)
-        .expect("the best bin qualifies");
+    let Some(mut k) = scan.iter().position(|b| b.1 >= GOOD_COVER * most) else {
+        return Err(no_sizes(0));
+    };
     while k + 1 < scan.len() && scan[k + 1].1 > scan[k].1 {
         k += 1;
     }
@@ -155,9 +154,12 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     })
 }
 
-/// The size classes of the ascending `radii` (at least two): one, or two split by Otsu's rule
-/// on the log-radii when they are well apart.
+/// The size classes of the ascending `radii`: one, or two split by Otsu's rule on the
+/// log-radii when they are well apart; none without radii.
 pub fn classes(radii: &[f64]) -> Vec<RadiusRange> {
+    if radii.is_empty() {
+        return Vec::new();
+    }
     let logs: Vec<f64> = radii.iter().map(|r| r.ln()).collect();
     let n = logs.len();
     let stats = |xs: &[f64]| {

@@ -231,21 +231,20 @@ impl Triple {
         let on_corners: Vec<usize> = (0..self.matched.len())
             .filter(|&d| self.matched[d].is_some_and(|k| corners.binary_search(&k).is_ok()))
             .collect();
-        let mut matched = self.matched.clone();
-        for &d in on_corners.iter().rev() {
-            matched.remove(d);
-        }
         let kept: Vec<usize> = (0..self.truth.particles.len())
             .filter(|k| corners.binary_search(k).is_err())
             .collect();
         let renumber = |k: usize| kept.binary_search(&k).ok();
+        let matched = (0..self.matched.len())
+            .filter(|d| on_corners.binary_search(d).is_err())
+            .map(|d| self.matched[d]);
         Triple {
             l: self.l,
             truth: corners::without(&self.truth, &corners),
             fitted: corners::without(&self.fitted, &on_corners),
             g2: corners::without(&self.g2, &on_corners),
             fitted_on_truth: corners::without(&self.fitted_on_truth, &corners),
-            matched: matched.into_iter().map(|m| m.and_then(renumber)).collect(),
+            matched: matched.map(|m| m.and_then(renumber)).collect(),
         }
     }
 }
