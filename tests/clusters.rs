@@ -227,6 +227,7 @@ fn wall_pressure_is_wall_force_per_perimeter_length() {
         ],
         normal: vec![2.0, 3.0, 3.0],
         tangential: vec![0.0, 0.1, -0.1],
+        extra: Vec::new(),
     });
     let net = Network::from_frame(&frame, SideRule::tolerance(1.5)).unwrap();
     // Perimeter 4 × 4 = 16, total wall force 8.
@@ -278,6 +279,7 @@ fn wall_contacts_decide_which_sides_a_cluster_touches() {
         wall: vec![Wall::Left],
         normal: vec![1.0],
         tangential: vec![0.0],
+        extra: Vec::new(),
     });
     let by_walls = Network::from_frame(&frame, SideRule::DEFAULT).unwrap();
     assert!(by_walls.sides_from_walls);

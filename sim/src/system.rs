@@ -545,6 +545,7 @@ impl System {
         let mut contacts = Contacts::default();
         let (mut cx, mut cy) = (Vec::new(), Vec::new());
         let mut walls = WallContacts::default();
+        let (mut wx, mut wy) = (Vec::new(), Vec::new());
         for c in &m.contacts {
             if c.j < n {
                 contacts.push(c.i, c.j, c.contact.normal.abs(), c.contact.tangential);
@@ -555,8 +556,20 @@ impl System {
                 walls.wall.push(self.wall_disk(c.j - n).0);
                 walls.normal.push(c.contact.normal.abs());
                 walls.tangential.push(c.contact.tangential);
+                wx.push(self.x.r[0][c.i] + c.contact.arm_i[0]);
+                wy.push(self.y.r[0][c.i] + c.contact.arm_i[1]);
             }
         }
+        walls.extra = vec![
+            frame::Column {
+                name: "cx".into(),
+                values: wx,
+            },
+            frame::Column {
+                name: "cy".into(),
+                values: wy,
+            },
+        ];
         contacts.extra = vec![
             frame::Column {
                 name: "cx".into(),

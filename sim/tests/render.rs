@@ -18,6 +18,7 @@ fn brazilian(d: f64, force: f64) -> Frame {
         wall: vec![Wall::Bottom, Wall::Top],
         normal: vec![force, force],
         tangential: vec![0.0, 0.0],
+        extra: Vec::new(),
     };
     let domain = Domain {
         x0: -d / 2.0,
@@ -302,4 +303,73 @@ fn the_same_seed_gives_the_same_image() {
     assert_eq!(a.polar, b.polar);
     assert_eq!(a.bright, b.bright);
     assert_ne!(a.polar, c.polar, "another seed draws other noise");
+}
+
+/// Keeps the last frame a run writes.
+struct Last(Option<Frame>);
+
+impl photonet_sim::protocol::Observer for Last {
+    fn frame(
+        &mut self,
+        _index: usize,
+        frame: Frame,
+    ) -> Result<(), photonet_sim::protocol::SimError> {
+        self.0 = Some(frame);
+        Ok(())
+    }
+}
+
+/// Every disk of a compressed and relaxed packing (no contact pulls) is drawn under the forces
+/// the simulator put on it: its rim loads, wall contacts included (the walls are rows of disks,
+/// touched off their normal), add up to its net contact force.
+#[test]
+fn the_rim_loads_of_a_simulated_packing_add_up_to_each_disks_net_force() {
+    use photonet_sim::params::{NamedSystem, Params};
+    let params = Params {
+        vc: 0.05,
+        rho_end: 0.84,
+        relax_every: 1.0,
+        ..Params::named(NamedSystem::Reference, 10)
+    };
+    let mut last = Last(None);
+    photonet_sim::protocol::Run::new(params, &[0.84], 3, 0)
+        .unwrap()
+        .advance(&mut last)
+        .unwrap();
+    let frame = last.0.unwrap();
+    let w = frame.walls.as_ref().unwrap();
+    let tilted = (0..w.particle.len())
+        .filter(|&k| {
+            let p = &frame.particles;
+            let i = w.particle[k];
+            let (cx, cy) = (&w.extra[0].values[k], &w.extra[1].values[k]);
+            let along = match w.wall[k] {
+                Wall::Left | Wall::Right => cy - p.y[i],
+                Wall::Bottom | Wall::Top => cx - p.x[i],
+            };
+            along.abs() > 0.1 * p.r[i]
+        })
+        .count();
+    assert!(tilted > 0, "no wall contact off its wall's normal");
+    let column = |name: &str| {
+        let p = &frame.particles;
+        &p.extra.iter().find(|c| c.name == name).unwrap().values
+    };
+    let (fx, fy) = (column("fx"), column("fy"));
+    for (k, disk) in photonet_sim::render::camera::loads(&frame)
+        .iter()
+        .enumerate()
+    {
+        let sum = disk
+            .loads
+            .iter()
+            .fold([0.0; 2], |s, l| [s[0] + l.force[0], s[1] + l.force[1]]);
+        let scale = 1e-9 * (1.0 + frame.particles.force[k]);
+        assert!(
+            (sum[0] - fx[k]).abs() < scale && (sum[1] - fy[k]).abs() < scale,
+            "disk {k}: loads add up to {sum:?}, net force ({}, {})",
+            fx[k],
+            fy[k]
+        );
+    }
 }

@@ -96,6 +96,7 @@ mod tests {
             wall: vec![Wall::Left, Wall::Bottom, Wall::Bottom, Wall::Right],
             normal: vec![3.0, 3.0, 1.0, 1.0],
             tangential: vec![0.0; 4],
+            extra: Vec::new(),
         });
         assert_eq!(corner_disks(&frame), vec![0]);
         assert_eq!(corner_share(&frame), Some(0.75));

@@ -28,13 +28,19 @@ pub use photonet_sim::render::optics::Optics;
 use photonet_sim::render::stress::{principal_difference, DiskLoads, Load};
 use std::f64::consts::PI;
 
-/// The fitted loads of one disk, in the order of its contact points.
+/// The fitted loads of one disk: one per rim point, the disk's contact points first in their
+/// order, then the second points of wall contacts the fit found touching at two.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DiskFit {
-    /// f_n of each contact (≥ 0, pushing inward), force units of f_σ × px.
+    /// f_n of each load (≥ 0, pushing inward), force units of f_σ × px.
     pub normal: Vec<f64>,
-    /// f_t of each contact along t̂ = (−sin β, cos β) in the picture's axes.
+    /// f_t of each load along t̂ = (−sin β, cos β) in the picture's axes.
     pub tangential: Vec<f64>,
+    /// The rim point of each load, pixels: a contact point, or where the fit placed a wall
+    /// contact ([`place_wall_contacts`]).
+    pub points: Vec<[f64; 2]>,
+    /// The contact point (index in the disk's list) each load belongs to.
+    pub contact: Vec<usize>,
     /// The lighting gain g.
     pub gain: f64,
     /// Root-mean-square residual, fraction of full scale.
@@ -42,29 +48,54 @@ pub struct DiskFit {
 }
 
 impl DiskFit {
-    /// The fit of parameters p = (f_n,1, f_t,1, …, f_n,C, f_t,C, g) with residual `rms`.
-    fn new(p: &[f64], rms: f64) -> DiskFit {
-        let contacts = p.len() / 2;
+    /// The fit of parameters p = (f_n,1, f_t,1, …, f_n,K, f_t,K, g) at rim `points`, each
+    /// belonging to `contact`, with residual `rms`.
+    fn new(p: &[f64], rms: f64, points: Vec<[f64; 2]>, contact: Vec<usize>) -> DiskFit {
+        let loads = p.len() / 2;
         DiskFit {
-            normal: (0..contacts).map(|c| p[2 * c]).collect(),
-            tangential: (0..contacts).map(|c| p[2 * c + 1]).collect(),
-            gain: p[2 * contacts],
+            normal: (0..loads).map(|c| p[2 * c]).collect(),
+            tangential: (0..loads).map(|c| p[2 * c + 1]).collect(),
+            points,
+            contact,
+            gain: p[2 * loads],
             rms,
         }
     }
 
-    /// Each contact's (f_n, f_t), in the order of its contact points.
-    pub fn loads(&self) -> Vec<[f64; 2]> {
-        self.normal
-            .iter()
-            .zip(&self.tangential)
-            .map(|(&n, &t)| [n, t])
-            .collect()
+    /// The fit at the disk's contact `points`, one load each.
+    fn at_contacts(p: &[f64], rms: f64, points: &[[f64; 2]]) -> DiskFit {
+        DiskFit::new(p, rms, points.to_vec(), (0..points.len()).collect())
     }
 
-    /// The disk's total normal force Σ_c f_n,c (the simulator's per-particle `force`).
+    /// Each contact's (f_n, f_t), in the order of its contact points: the sums over its loads.
+    pub fn loads(&self) -> Vec<[f64; 2]> {
+        let contacts = self.contact.iter().max().map_or(0, |&c| c + 1);
+        let mut out = vec![[0.0; 2]; contacts];
+        for (k, &c) in self.contact.iter().enumerate() {
+            out[c][0] += self.normal[k];
+            out[c][1] += self.tangential[k];
+        }
+        out
+    }
+
+    /// The disk's total normal force Σ f_n over its loads (the simulator's per-particle
+    /// `force`, which counts each wall disk a disk touches).
     pub fn total(&self) -> f64 {
         self.normal.iter().sum()
+    }
+
+    /// The parameters p of the fit with each contact's loads replaced by `starts` (one
+    /// (f_n, f_t) per contact point), shared evenly among the contact's rim points.
+    fn start_from(&self, starts: &[[f64; 2]]) -> Vec<f64> {
+        let mut count = vec![0usize; starts.len()];
+        self.contact.iter().for_each(|&c| count[c] += 1);
+        let mut p: Vec<f64> = self
+            .contact
+            .iter()
+            .flat_map(|&c| starts[c].map(|v| v / count[c] as f64))
+            .collect();
+        p.push(self.gain);
+        p
     }
 }
 
@@ -434,22 +465,22 @@ pub fn fit_disk(
             (p, cost) = (q, c);
         }
     }
-    Some(DiskFit::new(&p, (cost / targets).sqrt()))
+    Some(DiskFit::at_contacts(&p, (cost / targets).sqrt(), points))
 }
 
 /// Fits the disk again from each of `starts` (one (f_n, f_t) per contact point), directly and
-/// through the smoothed picture first, and keeps `previous` unless a new fit is better: where
-/// none of a disk's own starts found the right minimum, its neighbours' fits of the contacts it
-/// shares with them (Newton's third law) start it near it.
+/// through the smoothed picture first, at the rim points of `previous`, and keeps `previous`
+/// unless a new fit is better: where none of a disk's own starts found the right minimum, its
+/// neighbours' fits of the contacts it shares with them (Newton's third law) start it near it.
 pub fn refit(
     image: &GreyImage,
     (x, y, radius): (f64, f64, f64),
     margin: f64,
-    points: &[[f64; 2]],
     optics: &Optics,
     starts: &[Vec<[f64; 2]>],
     previous: DiskFit,
 ) -> DiskFit {
+    let points = &previous.points;
     let Some(model) = Model::new(image, (x, y, radius), margin, points, optics, 0.0) else {
         return previous;
     };
@@ -457,8 +488,7 @@ pub fn refit(
     let best = starts
         .iter()
         .flat_map(|start| {
-            let mut p: Vec<f64> = start.iter().flatten().copied().collect();
-            p.push(previous.gain);
+            let p = previous.start_from(start);
             let smoothed = coarse
                 .as_ref()
                 .map(|coarse| minimise(&model, minimise(coarse, p.clone()).0));
@@ -468,16 +498,141 @@ pub fn refit(
         .min_by(|a, b| a.1.total_cmp(&b.1));
     match best {
         Some((p, cost)) if (cost / model.targets.len() as f64).sqrt() < previous.rms => {
-            DiskFit::new(&p, (cost / model.targets.len() as f64).sqrt())
+            let rms = (cost / model.targets.len() as f64).sqrt();
+            DiskFit::new(&p, rms, previous.points.clone(), previous.contact.clone())
         }
         _ => previous,
     }
 }
 
+/// How far from the point facing the wall a wall contact is tried, degrees: one point at each
+/// of these turns …
+const WALL_TURNS_DEG: [f64; 8] = [-40.0, -30.0, -20.0, -10.0, 10.0, 20.0, 30.0, 40.0];
+/// … and two points, one on either side at each pair of these; …
+const WALL_PAIR_DEG: [f64; 3] = [20.0, 30.0, 40.0];
+/// … the best then refined by these steps (at most [`WALL_REFINE_SWEEPS`] sweeps each), and
+/// kept within [`WALL_TURN_MAX_DEG`].
+const WALL_REFINE_DEG: [f64; 3] = [5.0, 2.5, 1.25];
+/// Sweeps over the points per refining step.
+const WALL_REFINE_SWEEPS: usize = 3;
+/// The farthest turn: a disk in the dip between two wall disks of its own size touches them
+/// 30° from the wall's normal, a smaller one up to 40°.
+const WALL_TURN_MAX_DEG: f64 = 45.0;
+
+/// The fit with the disk's wall contacts placed where its fringes are. A wall of disks (the
+/// simulator's, after the paper) or a bumpy or uneven one touches a disk away from the point
+/// facing it, and often at two points; the fit at the facing point then stays poor. Where
+/// `fit` is poorer than [`RETRY_RMS`], each wall contact in turn (`walls`: their indices in
+/// the disk's contact points, which face the walls) is tried at one point turned by each of
+/// [`WALL_TURNS_DEG`] and at two points either side, each fit started from `fit`'s loads with
+/// the wall's force shared among its points; the best is refined, and kept if it fits better.
+pub fn place_wall_contacts(
+    image: &GreyImage,
+    (x, y, radius): (f64, f64, f64),
+    margin: f64,
+    walls: &[usize],
+    optics: &Optics,
+    fit: DiskFit,
+) -> DiskFit {
+    let mut best = fit;
+    for &w in walls {
+        if best.rms <= RETRY_RMS {
+            break;
+        }
+        let base = best.clone();
+        let facing = (base.points[w][1] - y).atan2(base.points[w][0] - x);
+        let attempt = |turns: &[f64]| -> Option<DiskFit> {
+            let (points, contact, start) = with_wall_at(&base, w, (x, y, radius), facing, turns);
+            let model = Model::new(image, (x, y, radius), margin, &points, optics, 0.0)?;
+            let (p, cost) = minimise(&model, start);
+            let rms = (cost / model.targets.len() as f64).sqrt();
+            Some(DiskFit::new(&p, rms, points, contact))
+        };
+        let pairs = WALL_PAIR_DEG
+            .iter()
+            .flat_map(|&a| WALL_PAIR_DEG.iter().map(move |&b| vec![-a, b]));
+        let candidates = WALL_TURNS_DEG.iter().map(|&t| vec![t]).chain(pairs);
+        let mut found: Option<(Vec<f64>, DiskFit)> = None;
+        let consider = |turns: Vec<f64>, found: &mut Option<(Vec<f64>, DiskFit)>| {
+            if let Some(f) = attempt(&turns) {
+                if found.as_ref().map_or(true, |(_, g)| f.rms < g.rms) {
+                    *found = Some((turns, f));
+                }
+            }
+        };
+        for turns in candidates {
+            consider(turns, &mut found);
+        }
+        // A pattern search: each point moved by ± the step while that improves the fit.
+        for step in WALL_REFINE_DEG {
+            for _ in 0..WALL_REFINE_SWEEPS {
+                let Some((turns, before)) = found.clone() else {
+                    break;
+                };
+                for k in 0..turns.len() {
+                    for sign in [-1.0, 1.0] {
+                        let mut moved = found.as_ref().map_or(turns.clone(), |f| f.0.clone());
+                        moved[k] =
+                            (moved[k] + sign * step).clamp(-WALL_TURN_MAX_DEG, WALL_TURN_MAX_DEG);
+                        consider(moved, &mut found);
+                    }
+                }
+                if found.as_ref().is_some_and(|f| f.1.rms >= before.rms) {
+                    break;
+                }
+            }
+        }
+        if let Some((_, f)) = found.filter(|(_, f)| f.rms < best.rms) {
+            best = f;
+        }
+    }
+    best
+}
+
+/// The rim points, their contacts and the start parameters of `fit` with wall contact `w`
+/// placed at the rim points turned by `turns` (degrees) from the angle `facing` (radians), its
+/// force shared evenly among them: the first stays at index w, the others go last.
+fn with_wall_at(
+    fit: &DiskFit,
+    w: usize,
+    (x, y, radius): (f64, f64, f64),
+    facing: f64,
+    turns: &[f64],
+) -> (Vec<[f64; 2]>, Vec<usize>, Vec<f64>) {
+    let rim = |turn: f64| {
+        let a = facing + turn.to_radians();
+        [x + radius * a.cos(), y + radius * a.sin()]
+    };
+    let force: f64 = (0..fit.contact.len())
+        .filter(|&k| fit.contact[k] == w)
+        .map(|k| fit.normal[k])
+        .sum();
+    let share = [force / turns.len() as f64, 0.0];
+    let (mut points, mut contact, mut loads) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..fit.contact.len() {
+        if k == w {
+            points.push(rim(turns[0]));
+            contact.push(w);
+            loads.extend(share);
+        } else if fit.contact[k] != w {
+            points.push(fit.points[k]);
+            contact.push(fit.contact[k]);
+            loads.extend([fit.normal[k], fit.tangential[k]]);
+        }
+    }
+    for &turn in &turns[1..] {
+        points.push(rim(turn));
+        contact.push(w);
+        loads.extend(share);
+    }
+    loads.push(fit.gain);
+    (points, contact, loads)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::frame::{Domain, Frame, FrameMeta, Source, Units, Wall, WallContacts};
+    use crate::frame::{Column, Domain, Frame, FrameMeta, Source, Units, Wall, WallContacts};
     use photonet_sim::render::camera::{self, Camera};
 
     /// One disk of diameter 1 pressed by the walls with the given loads (frame units: lengths
@@ -518,7 +673,18 @@ mod tests {
         f: f64,
         fringes: f64,
     ) -> (GreyImage, (f64, f64, f64), Vec<[f64; 2]>, Optics) {
-        let frame = squeezed(loads);
+        let walls: Vec<Wall> = loads.iter().map(|l| l.0).collect();
+        picture(&squeezed(loads), &walls, f, fringes)
+    }
+
+    /// `frame` (one disk) rendered without noise, a diametral pair of `f` showing `fringes`:
+    /// the picture, the disk (x, y, R) and the points facing each of `walls`.
+    fn picture(
+        frame: &Frame,
+        walls: &[Wall],
+        f: f64,
+        fringes: f64,
+    ) -> (GreyImage, (f64, f64, f64), Vec<[f64; 2]>, Optics) {
         let default = Camera::default();
         let cam = Camera {
             px_per_d: 30.0,
@@ -532,7 +698,7 @@ mod tests {
             lighting_gradient: 0.0,
             ..default
         };
-        let r = camera::render(&frame, &cam, 1);
+        let r = camera::render(frame, &cam, 1);
         let image = GreyImage {
             width: r.width,
             height: r.height,
@@ -540,9 +706,9 @@ mod tests {
         };
         let p = &r.truth.particles;
         let (x, y, radius) = (p.x[0], p.y[0], p.r[0]);
-        let points = loads
+        let points = walls
             .iter()
-            .map(|(wall, _)| match wall {
+            .map(|wall| match wall {
                 Wall::Left => [x - radius, y],
                 Wall::Right => [x + radius, y],
                 Wall::Top => [x, y - radius],
@@ -600,14 +766,9 @@ mod tests {
     fn a_refit_is_kept_only_when_it_fits_better() {
         let (f, g) = (1.0, 0.4);
         let (image, disk, points, optics) = pressed(f, g);
-        let poor = DiskFit {
-            normal: vec![3.0, 0.1, 0.0],
-            tangential: vec![0.0; 3],
-            gain: 1.0,
-            rms: 1.0,
-        };
+        let poor = DiskFit::at_contacts(&[3.0, 0.0, 0.1, 0.0, 0.0, 0.0, 1.0], 1.0, &points);
         let start = vec![[0.9, 0.0], [0.9, 0.0], [0.5, 0.0]];
-        let better = refit(&image, disk, 1.0, &points, &optics, &[start], poor);
+        let better = refit(&image, disk, 1.0, &optics, &[start], poor);
         assert!(better.rms < 2e-3, "{better:?}");
         assert!(
             (better.total() - (2.0 * f + g)).abs() < 0.05 * f,
@@ -617,11 +778,57 @@ mod tests {
             &image,
             disk,
             1.0,
-            &points,
             &optics,
             &[vec![[0.0; 2]; 3]],
             better.clone(),
         );
         assert_eq!(kept, better);
+    }
+
+    /// A disk in the dip of a wall of disks touches it at two points 28° either side of the
+    /// point facing it, and is pressed down by g from the top: from the facing points the fit
+    /// stays poor; with the wall contact placed, its two loads are found.
+    #[test]
+    fn a_wall_touching_at_two_points_is_placed_where_its_fringes_are() {
+        let (f, turn) = (1.0, 28f64);
+        let g = 2.0 * f * turn.to_radians().cos();
+        let mut frame = squeezed(&[(Wall::Bottom, f), (Wall::Bottom, f), (Wall::Top, g)]);
+        let at = |degrees: f64| {
+            let a = (degrees - 90.0).to_radians();
+            [0.5 + 0.5 * a.cos(), 0.5 + 0.5 * a.sin()]
+        };
+        let touching = [at(-turn), at(turn), [0.5, 1.0]];
+        frame.walls.as_mut().unwrap().extra = ["cx", "cy"]
+            .iter()
+            .enumerate()
+            .map(|(axis, name)| Column {
+                name: name.to_string(),
+                values: touching.iter().map(|p| p[axis]).collect(),
+            })
+            .collect();
+        let (image, disk, facing, optics) = picture(&frame, &[Wall::Bottom, Wall::Top], f, 1.0);
+        let fit = fit_disk(&image, disk, 1.0, &facing, &optics, &[]).unwrap();
+        assert!(fit.rms > RETRY_RMS, "{fit:?}");
+        let placed = place_wall_contacts(&image, disk, 1.0, &[0, 1], &optics, fit);
+        // The refinement's last step is 1.25°: the points end within it, the residual a
+        // quarter of the facing fit's.
+        assert!(placed.rms < 0.01, "{placed:?}");
+        assert_eq!(placed.contact, vec![0, 1, 0], "{placed:?}");
+        let (x, y, _) = disk;
+        let mut turns: Vec<f64> = [0, 2]
+            .iter()
+            .map(|&k| {
+                let p = placed.points[k];
+                (p[1] - y).atan2(p[0] - x).to_degrees() - 90.0
+            })
+            .collect();
+        turns.sort_by(f64::total_cmp);
+        assert!(
+            (turns[0] + turn).abs() < 1.25 && (turns[1] - turn).abs() < 1.25,
+            "{turns:?}"
+        );
+        let loads = placed.loads();
+        assert!((loads[0][0] - 2.0 * f).abs() < 0.05 * f, "{placed:?}");
+        assert!((loads[1][0] - g).abs() < 0.05 * f, "{placed:?}");
     }
 }

@@ -177,18 +177,25 @@ fn fit_all(
     margin_px: f64,
     optics: &Optics,
 ) -> Vec<Option<DiskFit>> {
+    let mut walls = vec![Vec::new(); layout.disks.len()];
+    for (&(k, _), &slot) in layout.walls.iter().zip(&layout.slots().1) {
+        walls[k].push(slot);
+    }
     let mut fits: Vec<Option<DiskFit>> = layout
         .disks
         .par_iter()
         .zip(points)
         .zip(shares)
         .zip(edge)
-        .map(|(((&[x, y, r], points), shares), &edge)| {
-            (!edge)
-                .then(|| {
-                    inversion::fit_disk(stress, (x, y, r), margin_px, points, optics, &shares.sums)
-                })
-                .flatten()
+        .zip(&walls)
+        .map(|((((&[x, y, r], points), shares), &edge), walls)| {
+            let disk = (x, y, r);
+            let fit = (!edge)
+                .then(|| inversion::fit_disk(stress, disk, margin_px, points, optics, &shares.sums))
+                .flatten()?;
+            Some(inversion::place_wall_contacts(
+                stress, disk, margin_px, walls, optics, fit,
+            ))
         })
         .collect();
     for _ in 0..NEIGHBOUR_PASSES {
@@ -264,7 +271,6 @@ fn refit_from_neighbours(
                     stress,
                     (x, y, r),
                     margin_px,
-                    points,
                     optics,
                     &starts,
                     fit,

@@ -456,6 +456,7 @@ mod tests {
             ],
             normal: vec![1.0; 5],
             tangential: vec![0.0; 5],
+            extra: Vec::new(),
         });
         let order: Vec<usize> = (0..16).rev().filter(|&k| k != 5).collect();
         let mut detected = truth.clone();

@@ -292,6 +292,9 @@ pub struct WallContacts {
     pub normal: Vec<f64>,
     /// Tangential force (signed).
     pub tangential: Vec<f64>,
+    /// Optional columns, in file order (the simulator's contact point `cx`, `cy` on the disk's
+    /// rim: its walls are rows of disks, so a contact need not face the wall squarely).
+    pub extra: Vec<Column>,
 }
 
 /// One packing: metadata, particles, contacts and (for simulator frames) wall contacts.

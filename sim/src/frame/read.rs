@@ -214,6 +214,7 @@ fn read_contacts(path: &Path, index: &HashMap<u64, usize>) -> Result<Contacts, F
 fn read_walls(path: &Path, index: &HashMap<u64, usize>) -> Result<WallContacts, FrameError> {
     let table = Table::open(path, &WALL_COLUMNS)?;
     let cols = table.required();
+    let mut optional = optional_columns(&table, &WALL_COLUMNS);
     let mut w = WallContacts::default();
     table.for_each_row(|row| {
         w.particle.push(particle_index(row, cols[0], index)?);
@@ -226,7 +227,8 @@ fn read_walls(path: &Path, index: &HashMap<u64, usize>) -> Result<WallContacts, 
         })?);
         w.normal.push(row.non_negative(cols[2])?);
         w.tangential.push(row.finite(cols[3])?);
-        Ok(())
+        push_optional(row, &mut optional)
     })?;
+    w.extra = optional.into_iter().map(|(_, c)| c).collect();
     Ok(w)
 }

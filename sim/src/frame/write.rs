@@ -66,7 +66,7 @@ impl Frame {
             write_csv(
                 &dir.join(files::WALLS),
                 "i,wall,fn,ft",
-                &[],
+                &w.extra,
                 w.particle.len(),
                 |k, out| {
                     write!(

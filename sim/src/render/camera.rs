@@ -2,7 +2,7 @@
 
 use super::optics::{gaussian_weights, Optics, Polariscope};
 use super::stress::{principal_difference, DiskLoads, Load};
-use crate::frame::{Domain, Frame, Units, Wall};
+use crate::frame::{Column, Domain, Frame, Units, Wall};
 use crate::params::InvalidSetting;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -143,8 +143,10 @@ pub struct Rendered {
 ///
 /// A particle–particle contact (i, j) with normal **n** = (**r**_i − **r**_j)/r_ij and
 /// **t** = (−n_y, n_x) pushes i with fn **n** + ft **t** at its rim point facing j, and j with the
-/// opposite force at its rim point facing i. Wall contacts are taken as flat walls: the force
-/// fn **n** + ft **t** with **n** the wall's inward normal, at the rim point facing the wall.
+/// opposite force at its rim point facing i. A wall contact with a contact point **c** (the
+/// simulator's `cx`, `cy`: its walls are rows of disks) pushes with fn **n** + ft **t** at the
+/// rim point facing **c**, **n** = (**r**_i − **c**)/|**r**_i − **c**|; without one the wall is
+/// flat: **n** is its inward normal, at the rim point facing it.
 pub fn loads(frame: &Frame) -> Vec<DiskLoads> {
     let p = &frame.particles;
     let mut disks: Vec<DiskLoads> =
@@ -154,43 +156,44 @@ pub fn loads(frame: &Frame) -> Vec<DiskLoads> {
                 loads: Vec::new(),
             })
             .collect();
+    let mut push = |k: usize, n: [f64; 2], normal: f64, tangential: f64| {
+        let t = [-n[1], n[0]];
+        disks[k].loads.push(Load {
+            angle: (-n[1]).atan2(-n[0]),
+            force: [
+                normal * n[0] + tangential * t[0],
+                normal * n[1] + tangential * t[1],
+            ],
+        });
+    };
+    let unit = |d: [f64; 2]| {
+        let len = d[0].hypot(d[1]);
+        (len > 0.0).then(|| [d[0] / len, d[1] / len])
+    };
     let c = &frame.contacts;
     for k in 0..c.len() {
         let (i, j) = (c.i[k], c.j[k]);
-        let d = [p.x[i] - p.x[j], p.y[i] - p.y[j]];
-        let len = d[0].hypot(d[1]);
-        if len == 0.0 {
-            continue;
+        if let Some(n) = unit([p.x[i] - p.x[j], p.y[i] - p.y[j]]) {
+            push(i, n, c.normal[k], c.tangential[k]);
+            // j is pushed by −f = fn (−n) + ft (−t), and −t is the tangent of −n.
+            push(j, [-n[0], -n[1]], c.normal[k], c.tangential[k]);
         }
-        let n = [d[0] / len, d[1] / len];
-        let t = [-n[1], n[0]];
-        let f = [
-            c.normal[k] * n[0] + c.tangential[k] * t[0],
-            c.normal[k] * n[1] + c.tangential[k] * t[1],
-        ];
-        disks[i].loads.push(Load {
-            angle: (-n[1]).atan2(-n[0]),
-            force: f,
-        });
-        disks[j].loads.push(Load {
-            angle: n[1].atan2(n[0]),
-            force: [-f[0], -f[1]],
-        });
     }
     if let Some(w) = &frame.walls {
+        let column = |name: &str| w.extra.iter().find(|c| c.name == name);
+        let point = column("cx").zip(column("cy"));
         for k in 0..w.particle.len() {
-            let (n, angle) = match w.wall[k] {
-                Wall::Left => ([1.0, 0.0], PI),
-                Wall::Right => ([-1.0, 0.0], 0.0),
-                Wall::Bottom => ([0.0, 1.0], -PI / 2.0),
-                Wall::Top => ([0.0, -1.0], PI / 2.0),
+            let i = w.particle[k];
+            let flat = match w.wall[k] {
+                Wall::Left => [1.0, 0.0],
+                Wall::Right => [-1.0, 0.0],
+                Wall::Bottom => [0.0, 1.0],
+                Wall::Top => [0.0, -1.0],
             };
-            let t = [-n[1], n[0]];
-            let f = [
-                w.normal[k] * n[0] + w.tangential[k] * t[0],
-                w.normal[k] * n[1] + w.tangential[k] * t[1],
-            ];
-            disks[w.particle[k]].loads.push(Load { angle, force: f });
+            let n = point
+                .and_then(|(cx, cy)| unit([p.x[i] - cx.values[k], p.y[i] - cy.values[k]]))
+                .unwrap_or(flat);
+            push(i, n, w.normal[k], w.tangential[k]);
         }
     }
     disks
@@ -364,17 +367,12 @@ fn truth(frame: &Frame, x_min: f64, y_max: f64, s: f64) -> Frame {
     }
     p.extra
         .retain(|c| c.name != "fx" && c.name != "fy" && c.name != "torque");
-    for column in t.contacts.extra.iter_mut() {
-        match column.name.as_str() {
-            "cx" => column.values.iter_mut().for_each(|v| *v = (*v - x_min) * s),
-            "cy" => column.values.iter_mut().for_each(|v| *v = (y_max - *v) * s),
-            _ => {}
-        }
-    }
+    contact_points_to_pixels(&mut t.contacts.extra, x_min, y_max, s);
     for ft in t.contacts.tangential.iter_mut() {
         *ft = -*ft;
     }
     if let Some(w) = &mut t.walls {
+        contact_points_to_pixels(&mut w.extra, x_min, y_max, s);
         // A reflection reverses every tangent t = (−n_y, n_x).
         for ft in w.tangential.iter_mut() {
             *ft = -*ft;
@@ -396,6 +394,17 @@ fn truth(frame: &Frame, x_min: f64, y_max: f64, s: f64) -> Frame {
     };
     t.meta.units = Units::Pixels;
     t
+}
+
+/// The contact point columns `cx`, `cy` among `extra` in pixel coordinates.
+fn contact_points_to_pixels(extra: &mut [Column], x_min: f64, y_max: f64, s: f64) {
+    for column in extra.iter_mut() {
+        match column.name.as_str() {
+            "cx" => column.values.iter_mut().for_each(|v| *v = (*v - x_min) * s),
+            "cy" => column.values.iter_mut().for_each(|v| *v = (y_max - *v) * s),
+            _ => {}
+        }
+    }
 }
 
 /// Separable Gaussian blur of standard deviation `sigma` pixels, edges clamped; both passes run
