@@ -2,7 +2,7 @@
 //! duplicates and overlaps resolved, the packing's region, disks cut by the image edge.
 
 use super::hough::{self, Circle, Foreground};
-use super::refine::{self, Refined};
+use super::refine::{self, Refined, RimRule};
 use crate::frame::Domain;
 use crate::picture::GreyImage;
 use rayon::prelude::*;
@@ -155,14 +155,14 @@ fn rim_contrast(image: &GreyImage, candidates: &[Circle]) -> f64 {
 }
 
 /// Refines every circle with the others as neighbours.
-fn refine_all(image: &GreyImage, circles: &[Circle], min_fall: f64) -> Vec<Option<Refined>> {
+fn refine_all(image: &GreyImage, circles: &[Circle], rule: RimRule) -> Vec<Option<Refined>> {
     let slack =
         NEIGHBOUR_SLACK_FRACTION * circles.iter().map(|c| c.r).fold(f64::INFINITY, f64::min);
     let neighbours = neighbour_lists(circles, slack.max(1.0));
     circles
         .par_iter()
         .zip(neighbours.par_iter())
-        .map(|(&c, n)| refine::refine(image, c, n, min_fall))
+        .map(|(&c, n)| refine::refine(image, c, n, rule))
         .collect()
 }
 
@@ -175,7 +175,7 @@ fn first_pass(
     image: &GreyImage,
     c: Circle,
     range: RadiusRange,
-    min_fall: f64,
+    rule: RimRule,
 ) -> Result<Refined, Option<Refined>> {
     let accept = |r: &Refined| {
         r.support >= MIN_FIRST_SUPPORT
@@ -210,7 +210,7 @@ fn first_pass(
     ];
     let mut first = None;
     for start in starts {
-        let refined = refine::refine(image, start, &[], min_fall);
+        let refined = refine::refine(image, start, &[], rule);
         match refined {
             Some(r) if accept(&r) => return Ok(r),
             _ => first = first.or(refined),
@@ -237,13 +237,45 @@ pub fn detect(
     }
     let circles: Vec<Circle> = candidates.iter().map(|c| c.0).collect();
     let min_fall = MIN_FALL_FRACTION * rim_contrast(image, &circles);
-    let mut out = Detection::default();
     if min_fall <= 0.0 {
-        return Ok(out);
+        return Ok(Detection::default());
     }
+    // A pass at the tolerance of a sharp rim measures the picture's rim scatter on the disks it
+    // keeps; where that widens the tolerance of the typical disk, the picture is read again
+    // with it.
+    let sharp = RimRule {
+        min_fall,
+        scatter_px: 0.0,
+    };
+    let (found, scatter_px) = find_disks(image, &candidates, classes, region, sharp);
+    let mut radii: Vec<f64> = found.disks.iter().map(|d| d.circle.r).collect();
+    radii.sort_unstable_by(f64::total_cmp);
+    let measured = RimRule {
+        scatter_px: scatter_px.unwrap_or(0.0),
+        ..sharp
+    };
+    if radii
+        .get(radii.len() / 2)
+        .is_some_and(|&r| measured.widens(r))
+    {
+        return Ok(find_disks(image, &candidates, classes, region, measured).0);
+    }
+    Ok(found)
+}
+
+/// The disks among `candidates` (circles and their classes) under `rule`, and the picture's rim
+/// scatter: the median robust spread of the rim points about the kept disks' circles, pixels.
+fn find_disks(
+    image: &GreyImage,
+    candidates: &[(Circle, usize)],
+    classes: &[RadiusRange],
+    region: Region,
+    rule: RimRule,
+) -> (Detection, Option<f64>) {
+    let mut out = Detection::default();
     let first: Vec<Result<Refined, Option<Refined>>> = candidates
         .par_iter()
-        .map(|&(c, class)| first_pass(image, c, classes[class], min_fall))
+        .map(|&(c, class)| first_pass(image, c, classes[class], rule))
         .collect();
     let mut kept: Vec<(Refined, usize)> = Vec::new();
     for ((c, class), refined) in candidates.iter().zip(first) {
@@ -300,15 +332,19 @@ pub fn detect(
     // Second pass: refine again against the clean set of neighbours.
     let clean: Vec<Circle> = accepted.iter().map(|a| a.0.circle).collect();
     let mut disks: Vec<Disk> = Vec::new();
-    for ((first, class), again) in accepted.iter().zip(refine_all(image, &clean, min_fall)) {
+    let mut spread: Vec<f64> = Vec::new();
+    for ((first, class), again) in accepted.iter().zip(refine_all(image, &clean, rule)) {
         let provisional = first.support < MIN_SUPPORT;
         match again.filter(|r| r.support >= MIN_SUPPORT) {
-            Some(r) => disks.push(Disk {
-                circle: r.circle,
-                class: *class,
-                edge: false,
-                support: r.support,
-            }),
+            Some(r) => {
+                spread.push(r.residual_px);
+                disks.push(Disk {
+                    circle: r.circle,
+                    class: *class,
+                    edge: false,
+                    support: r.support,
+                })
+            }
             None if !provisional => disks.push(Disk {
                 circle: first.circle,
                 class: *class,
@@ -346,7 +382,9 @@ pub fn detect(
             .total_cmp(&b.circle.y.round())
             .then(a.circle.x.total_cmp(&b.circle.x))
     });
-    Ok(out)
+    spread.sort_unstable_by(f64::total_cmp);
+    let scatter = spread.get(spread.len() / 2).copied();
+    (out, scatter)
 }
 
 /// Which disks lie in `region`.
