@@ -37,7 +37,7 @@ const SUPPORT_TOLERANCE_PX: f64 = 1.0;
 /// … or this fraction of the radius, when larger, …
 const SUPPORT_TOLERANCE_FRACTION: f64 = 0.02;
 /// … or this many times the picture's rim scatter ([`RimRule::scatter_px`]), …
-const SUPPORT_SCATTER_FACTOR: f64 = 2.5;
+const SUPPORT_SCATTER_FACTOR: f64 = 2.0;
 /// … but never more than this fraction of the radius.
 const SUPPORT_TOLERANCE_MAX_FRACTION: f64 = 0.06;
 
