@@ -357,9 +357,13 @@ fn find_disks(
             }),
         }
     }
+    // A circle whose centre lies off the picture shows less than half of itself: in the
+    // pictures seen, a false circle in the container's frame, never a disk to measure.
+    let (width, height) = (image.width as f64, image.height as f64);
+    let on_picture = |c: Circle| c.x >= 0.0 && c.y >= 0.0 && c.x <= width && c.y <= height;
     let inside = region_mask(&disks, region);
     for (disk, keep) in disks.into_iter().zip(inside) {
-        if keep {
+        if keep && on_picture(disk.circle) {
             out.disks.push(disk);
         } else {
             out.rejected.push(Rejected {
@@ -428,5 +432,76 @@ fn region_mask(disks: &[Disk], region: Region) -> Vec<bool> {
                 .map(|k| find(&mut root, k) == biggest)
                 .collect()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bright disks (x, y, r) on a dark picture, each pixel the covered fraction on an 8 × 8
+    /// sub-grid.
+    fn picture(width: usize, height: usize, disks: &[[f64; 3]]) -> GreyImage {
+        let mut data = vec![0.1f32; width * height];
+        for row in 0..height {
+            for col in 0..width {
+                let mut inside = 0;
+                for a in 0..8 {
+                    for b in 0..8 {
+                        let (px, py) = (
+                            col as f64 + (b as f64 + 0.5) / 8.0,
+                            row as f64 + (a as f64 + 0.5) / 8.0,
+                        );
+                        if disks
+                            .iter()
+                            .any(|d| (px - d[0]).powi(2) + (py - d[1]).powi(2) <= d[2] * d[2])
+                        {
+                            inside += 1;
+                        }
+                    }
+                }
+                data[row * width + col] += 0.7 * inside as f32 / 64.0;
+            }
+        }
+        GreyImage {
+            width,
+            height,
+            data,
+        }
+    }
+
+    #[test]
+    fn a_circle_centred_off_the_picture_is_left_out_and_one_cut_by_its_edge_is_flagged() {
+        // Three disks in the picture, one cut by its bottom edge with its centre inside, and
+        // one whose centre lies 6 px below the picture.
+        let disks = [
+            [40.0, 40.0, 20.0],
+            [90.0, 40.0, 20.0],
+            [140.0, 40.0, 20.0],
+            [40.0, 100.0, 20.0],
+            [120.0, 126.0, 20.0],
+        ];
+        let image = picture(180, 120, &disks);
+        let range = RadiusRange {
+            min: 16.0,
+            max: 24.0,
+        };
+        let found = detect(&image, &[range], Region::Everything, Foreground::LocalMean).unwrap();
+        let centres: Vec<[f64; 2]> = found
+            .disks
+            .iter()
+            .map(|d| [d.circle.x, d.circle.y])
+            .collect();
+        assert_eq!(found.disks.len(), 4, "{centres:?}");
+        let cut: Vec<bool> = found.disks.iter().map(|d| d.edge).collect();
+        assert_eq!(cut.iter().filter(|&&e| e).count(), 1, "{centres:?} {cut:?}");
+        assert!(
+            found
+                .rejected
+                .iter()
+                .any(|r| r.reason == Rejection::Outside && (r.circle.x - 120.0).abs() < 2.0),
+            "{:?}",
+            found.rejected
+        );
     }
 }
