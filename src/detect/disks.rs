@@ -84,6 +84,8 @@ pub struct Detection {
 
 /// Smallest support (fraction of free rays on the rim) of a kept disk.
 pub const MIN_SUPPORT: f64 = 0.5;
+/// Smallest support of a disk cut by the picture's edge.
+const MIN_EDGE_SUPPORT: f64 = 0.6;
 /// Smallest support of a candidate in the first pass, where contacts and close neighbours
 /// still hide part of the rim.
 const MIN_FIRST_SUPPORT: f64 = 0.3;
@@ -379,6 +381,16 @@ fn find_disks(
             || c.x + c.r > image.width as f64 - 0.5
             || c.y + c.r > image.height as f64 - 0.5;
     }
+    // A circle cut by the picture's edge is judged on the rays left inside it, too few to
+    // tell a disk from the arcs of a container's frame at the bare MIN_SUPPORT.
+    let (kept, weak): (Vec<Disk>, Vec<Disk>) = std::mem::take(&mut out.disks)
+        .into_iter()
+        .partition(|d| !d.edge || d.support >= MIN_EDGE_SUPPORT);
+    out.disks = kept;
+    out.rejected.extend(weak.into_iter().map(|d| Rejected {
+        circle: d.circle,
+        reason: Rejection::WeakRim,
+    }));
     out.disks.sort_by(|a, b| {
         a.circle
             .y
