@@ -2,7 +2,7 @@
 //! duplicates and overlaps resolved, the packing's region, disks cut by the image edge.
 
 use super::hough::{self, Circle, Foreground};
-use super::refine::{self, Refined, RimRule};
+use super::refine::{self, Refined};
 use crate::frame::Domain;
 use crate::picture::GreyImage;
 use rayon::prelude::*;
@@ -84,8 +84,6 @@ pub struct Detection {
 
 /// Smallest support (fraction of free rays on the rim) of a kept disk.
 pub const MIN_SUPPORT: f64 = 0.5;
-/// Smallest support of a disk cut by the picture's edge.
-const MIN_EDGE_SUPPORT: f64 = 0.6;
 /// Smallest support of a candidate in the first pass, where contacts and close neighbours
 /// still hide part of the rim.
 const MIN_FIRST_SUPPORT: f64 = 0.3;
@@ -157,14 +155,14 @@ fn rim_contrast(image: &GreyImage, candidates: &[Circle]) -> f64 {
 }
 
 /// Refines every circle with the others as neighbours.
-fn refine_all(image: &GreyImage, circles: &[Circle], rule: RimRule) -> Vec<Option<Refined>> {
+fn refine_all(image: &GreyImage, circles: &[Circle], min_fall: f64) -> Vec<Option<Refined>> {
     let slack =
         NEIGHBOUR_SLACK_FRACTION * circles.iter().map(|c| c.r).fold(f64::INFINITY, f64::min);
     let neighbours = neighbour_lists(circles, slack.max(1.0));
     circles
         .par_iter()
         .zip(neighbours.par_iter())
-        .map(|(&c, n)| refine::refine(image, c, n, rule))
+        .map(|(&c, n)| refine::refine(image, c, n, min_fall))
         .collect()
 }
 
@@ -177,7 +175,7 @@ fn first_pass(
     image: &GreyImage,
     c: Circle,
     range: RadiusRange,
-    rule: RimRule,
+    min_fall: f64,
 ) -> Result<Refined, Option<Refined>> {
     let accept = |r: &Refined| {
         r.support >= MIN_FIRST_SUPPORT
@@ -212,7 +210,7 @@ fn first_pass(
     ];
     let mut first = None;
     for start in starts {
-        let refined = refine::refine(image, start, &[], rule);
+        let refined = refine::refine(image, start, &[], min_fall);
         match refined {
             Some(r) if accept(&r) => return Ok(r),
             _ => first = first.or(refined),
@@ -239,45 +237,13 @@ pub fn detect(
     }
     let circles: Vec<Circle> = candidates.iter().map(|c| c.0).collect();
     let min_fall = MIN_FALL_FRACTION * rim_contrast(image, &circles);
-    if min_fall <= 0.0 {
-        return Ok(Detection::default());
-    }
-    // A pass at the tolerance of a sharp rim measures the picture's rim scatter on the disks it
-    // keeps; where that widens the tolerance of the typical disk, the picture is read again
-    // with it.
-    let sharp = RimRule {
-        min_fall,
-        scatter_px: 0.0,
-    };
-    let (found, scatter_px) = find_disks(image, &candidates, classes, region, sharp);
-    let mut radii: Vec<f64> = found.disks.iter().map(|d| d.circle.r).collect();
-    radii.sort_unstable_by(f64::total_cmp);
-    let measured = RimRule {
-        scatter_px: scatter_px.unwrap_or(0.0),
-        ..sharp
-    };
-    if radii
-        .get(radii.len() / 2)
-        .is_some_and(|&r| measured.widens(r))
-    {
-        return Ok(find_disks(image, &candidates, classes, region, measured).0);
-    }
-    Ok(found)
-}
-
-/// The disks among `candidates` (circles and their classes) under `rule`, and the picture's rim
-/// scatter: the median robust spread of the rim points about the kept disks' circles, pixels.
-fn find_disks(
-    image: &GreyImage,
-    candidates: &[(Circle, usize)],
-    classes: &[RadiusRange],
-    region: Region,
-    rule: RimRule,
-) -> (Detection, Option<f64>) {
     let mut out = Detection::default();
+    if min_fall <= 0.0 {
+        return Ok(out);
+    }
     let first: Vec<Result<Refined, Option<Refined>>> = candidates
         .par_iter()
-        .map(|&(c, class)| first_pass(image, c, classes[class], rule))
+        .map(|&(c, class)| first_pass(image, c, classes[class], min_fall))
         .collect();
     let mut kept: Vec<(Refined, usize)> = Vec::new();
     for ((c, class), refined) in candidates.iter().zip(first) {
@@ -334,19 +300,15 @@ fn find_disks(
     // Second pass: refine again against the clean set of neighbours.
     let clean: Vec<Circle> = accepted.iter().map(|a| a.0.circle).collect();
     let mut disks: Vec<Disk> = Vec::new();
-    let mut spread: Vec<f64> = Vec::new();
-    for ((first, class), again) in accepted.iter().zip(refine_all(image, &clean, rule)) {
+    for ((first, class), again) in accepted.iter().zip(refine_all(image, &clean, min_fall)) {
         let provisional = first.support < MIN_SUPPORT;
         match again.filter(|r| r.support >= MIN_SUPPORT) {
-            Some(r) => {
-                spread.push(r.residual_px);
-                disks.push(Disk {
-                    circle: r.circle,
-                    class: *class,
-                    edge: false,
-                    support: r.support,
-                })
-            }
+            Some(r) => disks.push(Disk {
+                circle: r.circle,
+                class: *class,
+                edge: false,
+                support: r.support,
+            }),
             None if !provisional => disks.push(Disk {
                 circle: first.circle,
                 class: *class,
@@ -359,13 +321,9 @@ fn find_disks(
             }),
         }
     }
-    // A circle whose centre lies off the picture shows less than half of itself: in the
-    // pictures seen, a false circle in the container's frame, never a disk to measure.
-    let (width, height) = (image.width as f64, image.height as f64);
-    let on_picture = |c: Circle| c.x >= 0.0 && c.y >= 0.0 && c.x <= width && c.y <= height;
     let inside = region_mask(&disks, region);
     for (disk, keep) in disks.into_iter().zip(inside) {
-        if keep && on_picture(disk.circle) {
+        if keep {
             out.disks.push(disk);
         } else {
             out.rejected.push(Rejected {
@@ -381,16 +339,6 @@ fn find_disks(
             || c.x + c.r > image.width as f64 - 0.5
             || c.y + c.r > image.height as f64 - 0.5;
     }
-    // A circle cut by the picture's edge is judged on the rays left inside it, too few to
-    // tell a disk from the arcs of a container's frame at the bare MIN_SUPPORT.
-    let (kept, weak): (Vec<Disk>, Vec<Disk>) = std::mem::take(&mut out.disks)
-        .into_iter()
-        .partition(|d| !d.edge || d.support >= MIN_EDGE_SUPPORT);
-    out.disks = kept;
-    out.rejected.extend(weak.into_iter().map(|d| Rejected {
-        circle: d.circle,
-        reason: Rejection::WeakRim,
-    }));
     out.disks.sort_by(|a, b| {
         a.circle
             .y
@@ -398,9 +346,7 @@ fn find_disks(
             .total_cmp(&b.circle.y.round())
             .then(a.circle.x.total_cmp(&b.circle.x))
     });
-    spread.sort_unstable_by(f64::total_cmp);
-    let scatter = spread.get(spread.len() / 2).copied();
-    (out, scatter)
+    Ok(out)
 }
 
 /// Which disks lie in `region`.
@@ -444,76 +390,5 @@ fn region_mask(disks: &[Disk], region: Region) -> Vec<bool> {
                 .map(|k| find(&mut root, k) == biggest)
                 .collect()
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Bright disks (x, y, r) on a dark picture, each pixel the covered fraction on an 8 × 8
-    /// sub-grid.
-    fn picture(width: usize, height: usize, disks: &[[f64; 3]]) -> GreyImage {
-        let mut data = vec![0.1f32; width * height];
-        for row in 0..height {
-            for col in 0..width {
-                let mut inside = 0;
-                for a in 0..8 {
-                    for b in 0..8 {
-                        let (px, py) = (
-                            col as f64 + (b as f64 + 0.5) / 8.0,
-                            row as f64 + (a as f64 + 0.5) / 8.0,
-                        );
-                        if disks
-                            .iter()
-                            .any(|d| (px - d[0]).powi(2) + (py - d[1]).powi(2) <= d[2] * d[2])
-                        {
-                            inside += 1;
-                        }
-                    }
-                }
-                data[row * width + col] += 0.7 * inside as f32 / 64.0;
-            }
-        }
-        GreyImage {
-            width,
-            height,
-            data,
-        }
-    }
-
-    #[test]
-    fn a_circle_centred_off_the_picture_is_left_out_and_one_cut_by_its_edge_is_flagged() {
-        // Three disks in the picture, one cut by its bottom edge with its centre inside, and
-        // one whose centre lies 6 px below the picture.
-        let disks = [
-            [40.0, 40.0, 20.0],
-            [90.0, 40.0, 20.0],
-            [140.0, 40.0, 20.0],
-            [40.0, 100.0, 20.0],
-            [120.0, 126.0, 20.0],
-        ];
-        let image = picture(180, 120, &disks);
-        let range = RadiusRange {
-            min: 16.0,
-            max: 24.0,
-        };
-        let found = detect(&image, &[range], Region::Everything, Foreground::LocalMean).unwrap();
-        let centres: Vec<[f64; 2]> = found
-            .disks
-            .iter()
-            .map(|d| [d.circle.x, d.circle.y])
-            .collect();
-        assert_eq!(found.disks.len(), 4, "{centres:?}");
-        let cut: Vec<bool> = found.disks.iter().map(|d| d.edge).collect();
-        assert_eq!(cut.iter().filter(|&&e| e).count(), 1, "{centres:?} {cut:?}");
-        assert!(
-            found
-                .rejected
-                .iter()
-                .any(|r| r.reason == Rejection::Outside && (r.circle.x - 120.0).abs() < 2.0),
-            "{:?}",
-            found.rejected
-        );
     }
 }
