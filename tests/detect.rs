@@ -1,6 +1,7 @@
 //! The image pipeline on rendered packings whose truth is known, and on bad pictures.
 
 use crate::util;
+use photonet::frame::Column;
 use photonet::validation::{self as validate, Case, Metrics, Targets};
 use std::path::Path;
 
@@ -460,7 +461,7 @@ fn fitted_against_truth(
     matched: &[usize],
 ) -> (Vec<f64>, Vec<f64>) {
     let p = &found.particles;
-    let fitted = &p.extra.iter().find(|c| c.name == "fitted").unwrap().values;
+    let fitted = &Column::find(&p.extra, "fitted").unwrap().values;
     (0..p.len())
         .filter(|&k| fitted[k] == 1.0)
         .map(|k| (truth.particles.force[matched[k]], p.force[k]))
@@ -492,7 +493,7 @@ fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
     let found = photonet::frame::Frame::read(&out_dir.join("polar")).unwrap();
     let p = &found.particles;
     let matched = nearest_true_disks(&truth, &found);
-    let fitted = &p.extra.iter().find(|c| c.name == "fitted").unwrap().values;
+    let fitted = &Column::find(&p.extra, "fitted").unwrap().values;
     let (true_f, fit_f) = fitted_against_truth(&truth, &found, &matched);
     assert!(true_f.len() > p.len() * 3 / 4, "{} fitted", true_f.len());
     // One fringe at the centre of a disk carrying the mean force (the renderer's default) leaves
@@ -527,12 +528,7 @@ fn detect_with_the_optics_fits_the_contact_forces_of_a_rendered_picture() {
     differences.sort_by(f64::total_cmp);
     let median = differences[differences.len() / 2];
     assert!(median < 0.05, "both sides differ by {median} (median)");
-    let rms = &p
-        .extra
-        .iter()
-        .find(|col| col.name == "fit_rms")
-        .unwrap()
-        .values;
+    let rms = &Column::find(&p.extra, "fit_rms").unwrap().values;
     assert!((0..p.len()).all(|k| (fitted[k] == 1.0) == (rms[k] > 0.0)));
     // The fitted forces are forces: their scale is the truth's.
     let ratio = fit_f.iter().sum::<f64>() / true_f.iter().sum::<f64>();

@@ -1,7 +1,7 @@
 //! The renderer against closed-form photoelasticity and the camera's geometry.
 
 use photonet_sim::frame::{
-    Contacts, Domain, Frame, FrameMeta, Particles, Source, Units, Wall, WallContacts,
+    Column, Contacts, Domain, Frame, FrameMeta, Particles, Source, Units, Wall, WallContacts,
 };
 use photonet_sim::render::camera::{render, Camera};
 use photonet_sim::render::optics::Optics;
@@ -353,7 +353,7 @@ fn the_rim_loads_of_a_simulated_packing_add_up_to_each_disks_net_force() {
     assert!(tilted > 0, "no wall contact off its wall's normal");
     let column = |name: &str| {
         let p = &frame.particles;
-        &p.extra.iter().find(|c| c.name == name).unwrap().values
+        &Column::find(&p.extra, name).unwrap().values
     };
     let (fx, fy) = (column("fx"), column("fy"));
     for (k, disk) in photonet_sim::render::camera::loads(&frame)

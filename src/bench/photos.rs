@@ -3,7 +3,7 @@
 //! and radii, and for PeGS outputs its contacts, G² and fitted forces). A reference disk is found
 //! when a detected centre lies within 0.25 r of it and the radii agree within 20%.
 
-use crate::frame::Frame;
+use crate::frame::{Column, Frame};
 use crate::stress::calibration::spearman;
 use serde::Deserialize;
 use std::collections::{HashMap, HashSet};
@@ -325,7 +325,7 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         contact_recall = (!between.is_empty()).then(|| ratio(hits, between.len()));
         contact_precision = (!ours.is_empty()).then(|| ratio(hits, ours.len()));
     }
-    let g2_column = p.extra.iter().find(|c| c.name == "g2");
+    let g2_column = Column::find(&p.extra, "g2");
     let rank = |theirs: fn(&RefDisk) -> Option<f64>, ours: &[f64]| {
         let (a, b): (Vec<f64>, Vec<f64>) = pairs
             .iter()
@@ -351,8 +351,8 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
 /// The median relative difference of the contacts' fn as fitted on either disk (`fn_i`,
 /// `fn_j` in contacts.csv) over the contacts where both sides carry load; `None` without them.
 pub fn two_sided_difference(frame: &Frame) -> Option<f64> {
-    let column = |name: &str| frame.contacts.extra.iter().find(|c| c.name == name);
-    let (a, b) = (column("fn_i")?, column("fn_j")?);
+    let extra = &frame.contacts.extra;
+    let (a, b) = (Column::find(extra, "fn_i")?, Column::find(extra, "fn_j")?);
     let mut d: Vec<f64> = a
         .values
         .iter()
@@ -426,7 +426,7 @@ pub fn score_tracks(reference: &[Vec<RefDisk>], frames: &[Frame]) -> TrackScore 
         .iter()
         .zip(frames)
         .map(|(disks, frame)| {
-            let Some(track) = frame.particles.extra.iter().find(|c| c.name == "track") else {
+            let Some(track) = Column::find(&frame.particles.extra, "track") else {
                 return HashMap::new();
             };
             match_reference(disks, frame)

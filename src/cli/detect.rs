@@ -395,8 +395,6 @@ struct Analysed {
     detect_on: picture::GreyImage,
     /// The size classes estimated from the picture, when none were given.
     estimated: Option<Vec<RadiusRange>>,
-    /// The optics the force fit measured on the picture (without an optics file).
-    measured_optics: Option<Optics>,
 }
 
 /// What was written of one picture.
@@ -404,8 +402,8 @@ struct Written {
     disks: usize,
     contacts: usize,
     estimated: Option<Vec<RadiusRange>>,
-    /// The optics measured on the picture for the force fit.
-    measured_optics: Option<Optics>,
+    /// The optics the forces were fitted with.
+    fit_optics: Option<Optics>,
 }
 
 /// "MIN:MAX" of each class, as --radius takes them.
@@ -501,15 +499,10 @@ fn analyse(
     };
     let analysed = pipeline::analyse(&detect_on, &stress, bright.is_some(), settings, describe)
         .with_context(|| polar.display().to_string())?;
-    let measured_optics = analysed
-        .forces
-        .optics
-        .filter(|_| settings.stress.optics.is_none());
     Ok(Analysed {
         analysed,
         detect_on,
         estimated: estimate.map(|e| e.classes),
-        measured_optics,
     })
 }
 
@@ -533,7 +526,7 @@ fn write(done: &Analysed, target: &Path, inputs: &[PathBuf]) -> anyhow::Result<W
         disks: found.detection.disks.len(),
         contacts: found.contacts.len(),
         estimated: done.estimated.clone(),
-        measured_optics: done.measured_optics,
+        fit_optics: analysed.forces.optics,
     })
 }
 
@@ -751,7 +744,9 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
                 let sizes = w.estimated.as_ref().map_or(String::new(), |c| {
                     format!(" (radii estimated from the picture: {} px)", ranges_text(c))
                 });
-                let optics = w.measured_optics.map_or(String::new(), |o| {
+                // Optics of the picture itself, not of a file.
+                let measured = w.fit_optics.filter(|_| args.optics.is_none());
+                let optics = measured.map_or(String::new(), |o| {
                     format!(
                         " (optics measured on the picture: {}, background {:.3}, light leak {:.3}, I₀ {:.3})",
                         match o.polariscope {

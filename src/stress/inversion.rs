@@ -496,9 +496,8 @@ pub fn refit(
         })
         .flatten()
         .min_by(|a, b| a.1.total_cmp(&b.1));
-    match best {
-        Some((p, cost)) if (cost / model.targets.len() as f64).sqrt() < previous.rms => {
-            let rms = (cost / model.targets.len() as f64).sqrt();
+    match best.map(|(p, cost)| (p, (cost / model.targets.len() as f64).sqrt())) {
+        Some((p, rms)) if rms < previous.rms => {
             DiskFit::new(&p, rms, previous.points.clone(), previous.contact.clone())
         }
         _ => previous,
@@ -603,11 +602,7 @@ fn with_wall_at(
         let a = facing + turn.to_radians();
         [x + radius * a.cos(), y + radius * a.sin()]
     };
-    let force: f64 = (0..fit.contact.len())
-        .filter(|&k| fit.contact[k] == w)
-        .map(|k| fit.normal[k])
-        .sum();
-    let share = [force / turns.len() as f64, 0.0];
+    let share = [fit.loads()[w][0] / turns.len() as f64, 0.0];
     let (mut points, mut contact, mut loads) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..fit.contact.len() {
         if k == w {

@@ -226,19 +226,18 @@ fn refit_from_neighbours(
     optics: &Optics,
     fits: &[Option<DiskFit>],
 ) -> Vec<Option<DiskFit>> {
-    let mut shared: Vec<Vec<[f64; 2]>> = fits
+    // Each disk's own (f_n, f_t) per contact, and the same with its neighbours' values put in.
+    let own: Vec<Vec<[f64; 2]>> = fits
         .iter()
         .map(|f| f.as_ref().map_or(Vec::new(), DiskFit::loads))
         .collect();
+    let mut shared = own.clone();
     let unknown =
         || -> Vec<Vec<Option<[f64; 2]>>> { shared.iter().map(|s| vec![None; s.len()]).collect() };
     let (mut from_good, mut from_fitted) = (unknown(), unknown());
     for (&[i, j], &[a, b]) in layout.pairs.iter().zip(&layout.slots().0) {
         if let (Some(fi), Some(fj)) = (&fits[i], &fits[j]) {
-            let (of_j, of_i) = (
-                [fj.normal[b], fj.tangential[b]],
-                [fi.normal[a], fi.tangential[a]],
-            );
+            let (of_j, of_i) = (own[j][b], own[i][a]);
             shared[i][a] = of_j;
             shared[j][b] = of_i;
             from_fitted[i][a] = Some(of_j);
@@ -255,16 +254,16 @@ fn refit_from_neighbours(
         .zip(&layout.disks)
         .zip(points)
         .zip(shared.into_par_iter().zip(&from_good).zip(&from_fitted))
+        .zip(&own)
         .map(
-            |(((fit, &[x, y, r]), points), ((shared, from_good), from_fitted))| {
+            |((((fit, &[x, y, r]), points), ((shared, from_good), from_fitted)), own)| {
                 let fit = fit.clone()?;
                 if fits_well(&fit) {
                     return Some(fit);
                 }
-                let own = fit.loads();
                 let starts = [
-                    balanced([x, y], points, from_good, &own),
-                    balanced([x, y], points, from_fitted, &own),
+                    balanced([x, y], points, from_good, own),
+                    balanced([x, y], points, from_fitted, own),
                     shared,
                 ];
                 Some(inversion::refit(

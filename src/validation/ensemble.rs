@@ -213,7 +213,6 @@ pub struct SpanShifts {
 }
 
 /// The three frames of one packing: truth, fitted forces, G².
-#[derive(Clone)]
 struct Triple {
     l: usize,
     truth: Frame,

@@ -170,6 +170,13 @@ pub struct Column {
     pub values: Vec<f64>,
 }
 
+impl Column {
+    /// The column named `name` among `extra` (a table's optional columns).
+    pub fn find<'a>(extra: &'a [Column], name: &str) -> Option<&'a Column> {
+        extra.iter().find(|c| c.name == name)
+    }
+}
+
 /// The particles of a frame, as a structure of arrays (row `k` of `particles.csv` is index `k`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Particles {

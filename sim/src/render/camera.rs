@@ -180,8 +180,7 @@ pub fn loads(frame: &Frame) -> Vec<DiskLoads> {
         }
     }
     if let Some(w) = &frame.walls {
-        let column = |name: &str| w.extra.iter().find(|c| c.name == name);
-        let point = column("cx").zip(column("cy"));
+        let point = Column::find(&w.extra, "cx").zip(Column::find(&w.extra, "cy"));
         for k in 0..w.particle.len() {
             let i = w.particle[k];
             let flat = match w.wall[k] {
