@@ -54,7 +54,8 @@ pub struct Disk {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Rejection {
-    /// Its rim was not found on enough rays, or the fit left the size class.
+    /// Its rim was not found on enough rays or on enough of its circumference, or the fit left
+    /// the size class.
     WeakRim,
     /// The same disk as a better supported one.
     Duplicate,
@@ -84,6 +85,11 @@ pub struct Detection {
 
 /// Smallest support (fraction of free rays on the rim) of a kept disk.
 pub const MIN_SUPPORT: f64 = 0.5;
+/// Smallest coverage (fraction of the whole circumference whose rim was found) of a kept disk.
+/// Support counts only the free rays: where neighbours face a circle from one side and the
+/// picture's edge cuts the other, a handful of rays is left, and noise in a dark margin can
+/// support half of them.
+pub const MIN_COVERAGE: f64 = 0.2;
 /// Smallest support of a candidate in the first pass, where contacts and close neighbours
 /// still hide part of the rim.
 const MIN_FIRST_SUPPORT: f64 = 0.3;
@@ -124,6 +130,12 @@ pub fn close_pairs(
     });
     pairs.sort_unstable();
     pairs
+}
+
+/// Whether a refined circle's rim shows well enough for a disk: on [`MIN_SUPPORT`] of its free
+/// rays and [`MIN_COVERAGE`] of its circumference.
+pub fn rim_shown(r: &Refined) -> bool {
+    r.support >= MIN_SUPPORT && r.coverage >= MIN_COVERAGE
 }
 
 /// For each circle, the others within `reach` of touching it.
@@ -301,8 +313,8 @@ pub fn detect(
     let clean: Vec<Circle> = accepted.iter().map(|a| a.0.circle).collect();
     let mut disks: Vec<Disk> = Vec::new();
     for ((first, class), again) in accepted.iter().zip(refine_all(image, &clean, min_fall)) {
-        let provisional = first.support < MIN_SUPPORT;
-        match again.filter(|r| r.support >= MIN_SUPPORT) {
+        let provisional = !rim_shown(first);
+        match again.filter(rim_shown) {
             Some(r) => disks.push(Disk {
                 circle: r.circle,
                 class: *class,

@@ -26,6 +26,9 @@ pub struct Refined {
     pub support: f64,
     /// Rays not facing a neighbour.
     pub free_rays: usize,
+    /// Fraction of all the rays, free or not, that found a rim on the fitted circle: how much
+    /// of the circumference shows its rim.
+    pub coverage: f64,
     /// Robust spread of the rim points about the circle, pixels.
     pub residual_px: f64,
 }
@@ -250,6 +253,7 @@ pub fn refine(
             circle: fit,
             support: on_rim as f64 / free.max(1) as f64,
             free_rays: free,
+            coverage: on_rim as f64 / rays as f64,
             residual_px: scale,
         });
     }
@@ -350,6 +354,54 @@ mod tests {
         .expect("refines");
         assert!((fit.circle.r - r0).abs() < 0.5, "{fit:?}");
         assert!(fit.support > 0.9, "{fit:?}");
+    }
+
+    #[test]
+    fn a_circle_between_neighbours_and_the_pictures_edge_needs_its_rim_on_a_fifth_of_it() {
+        // A circle centred 2 px from the right edge, faced by three touching neighbours on its
+        // left: only the rays straight up and down are free. Rim fragments there (other disks'
+        // edges, noise in a margin) support it on two thirds of them, but they cover a seventh
+        // of the circle.
+        let (w, h, x0, y0, r0) = (80, 100, 78.0, 50.0, 20.0);
+        let mut data = vec![0.1f32; w * h];
+        for row in 0..h {
+            for col in 0..w {
+                let (dx, dy) = (col as f64 + 0.5 - x0, row as f64 + 0.5 - y0);
+                let vertical = dx.abs() < 0.45 * dy.abs();
+                if vertical && dx.hypot(dy) <= r0 {
+                    data[row * w + col] = 0.8;
+                }
+            }
+        }
+        let image = GreyImage {
+            width: w,
+            height: h,
+            data,
+        };
+        let c = Circle {
+            x: x0,
+            y: y0,
+            r: r0,
+        };
+        let neighbours: Vec<Circle> = [130.0f64, 180.0, 230.0]
+            .iter()
+            .map(|deg| Circle {
+                x: x0 + 2.0 * r0 * deg.to_radians().cos(),
+                y: y0 + 2.0 * r0 * deg.to_radians().sin(),
+                r: r0,
+            })
+            .collect();
+        let fragment = refine(&image, c, &neighbours, 0.05).expect("refines");
+        assert!(
+            fragment.support >= super::super::disks::MIN_SUPPORT,
+            "{fragment:?}"
+        );
+        assert!(fragment.coverage < 0.2, "{fragment:?}");
+        assert!(!super::super::disks::rim_shown(&fragment));
+        // A whole disk cut in half by the same edge shows its rim on the visible half.
+        let cut = refine(&disk_image(w, h, x0, y0, r0), c, &[], 0.05).expect("refines");
+        assert!(cut.coverage > 0.4, "{cut:?}");
+        assert!(super::super::disks::rim_shown(&cut));
     }
 
     #[test]
