@@ -2,7 +2,7 @@
 //! duplicates and overlaps resolved, the packing's region, disks cut by the image edge.
 
 use super::hough::{self, Circle, Foreground};
-use super::refine::{self, Refined};
+use super::refine::{self, Refined, RimRule};
 use crate::frame::Domain;
 use crate::picture::GreyImage;
 use rayon::prelude::*;
@@ -167,14 +167,14 @@ fn rim_contrast(image: &GreyImage, candidates: &[Circle]) -> f64 {
 }
 
 /// Refines every circle with the others as neighbours.
-fn refine_all(image: &GreyImage, circles: &[Circle], min_fall: f64) -> Vec<Option<Refined>> {
+fn refine_all(image: &GreyImage, circles: &[Circle], rule: RimRule) -> Vec<Option<Refined>> {
     let slack =
         NEIGHBOUR_SLACK_FRACTION * circles.iter().map(|c| c.r).fold(f64::INFINITY, f64::min);
     let neighbours = neighbour_lists(circles, slack.max(1.0));
     circles
         .par_iter()
         .zip(neighbours.par_iter())
-        .map(|(&c, n)| refine::refine(image, c, n, min_fall))
+        .map(|(&c, n)| refine::refine(image, c, n, rule))
         .collect()
 }
 
@@ -187,7 +187,7 @@ fn first_pass(
     image: &GreyImage,
     c: Circle,
     range: RadiusRange,
-    min_fall: f64,
+    rule: RimRule,
 ) -> Result<Refined, Option<Refined>> {
     let accept = |r: &Refined| {
         r.support >= MIN_FIRST_SUPPORT
@@ -222,7 +222,7 @@ fn first_pass(
     ];
     let mut first = None;
     for start in starts {
-        let refined = refine::refine(image, start, &[], min_fall);
+        let refined = refine::refine(image, start, &[], rule);
         match refined {
             Some(r) if accept(&r) => return Ok(r),
             _ => first = first.or(refined),
@@ -249,13 +249,45 @@ pub fn detect(
     }
     let circles: Vec<Circle> = candidates.iter().map(|c| c.0).collect();
     let min_fall = MIN_FALL_FRACTION * rim_contrast(image, &circles);
-    let mut out = Detection::default();
     if min_fall <= 0.0 {
-        return Ok(out);
+        return Ok(Detection::default());
     }
+    // A pass at the tolerance of a sharp rim measures the picture's rim scatter on the disks it
+    // keeps; where that widens the tolerance of the typical disk, the picture is read again
+    // with it.
+    let sharp = RimRule {
+        min_fall,
+        scatter_px: 0.0,
+    };
+    let (found, scatter_px) = find_disks(image, &candidates, classes, region, sharp);
+    let mut radii: Vec<f64> = found.disks.iter().map(|d| d.circle.r).collect();
+    radii.sort_unstable_by(f64::total_cmp);
+    let measured = RimRule {
+        scatter_px: scatter_px.unwrap_or(0.0),
+        ..sharp
+    };
+    if radii
+        .get(radii.len() / 2)
+        .is_some_and(|&r| measured.widens(r))
+    {
+        return Ok(find_disks(image, &candidates, classes, region, measured).0);
+    }
+    Ok(found)
+}
+
+/// The disks among `candidates` (circles and their classes) under `rule`, and the picture's rim
+/// scatter: the median robust spread of the rim points about the kept disks' circles, pixels.
+fn find_disks(
+    image: &GreyImage,
+    candidates: &[(Circle, usize)],
+    classes: &[RadiusRange],
+    region: Region,
+    rule: RimRule,
+) -> (Detection, Option<f64>) {
+    let mut out = Detection::default();
     let first: Vec<Result<Refined, Option<Refined>>> = candidates
         .par_iter()
-        .map(|&(c, class)| first_pass(image, c, classes[class], min_fall))
+        .map(|&(c, class)| first_pass(image, c, classes[class], rule))
         .collect();
     let mut kept: Vec<(Refined, usize)> = Vec::new();
     for ((c, class), refined) in candidates.iter().zip(first) {
@@ -312,16 +344,27 @@ pub fn detect(
     // Second pass: refine again against the clean set of neighbours.
     let clean: Vec<Circle> = accepted.iter().map(|a| a.0.circle).collect();
     let mut disks: Vec<Disk> = Vec::new();
-    for ((first, class), again) in accepted.iter().zip(refine_all(image, &clean, min_fall)) {
+    let (width, height) = (image.width as f64, image.height as f64);
+    let cut_by_edge = |c: Circle| {
+        c.x - c.r < 0.5 || c.y - c.r < 0.5 || c.x + c.r > width - 0.5 || c.y + c.r > height - 0.5
+    };
+    // A circle whose rim the second pass does not confirm keeps its first fit when that one
+    // was strong (a disk caged by neighbours that hide most of its rim) — unless the picture's
+    // edge cuts it: there the first pass saw a container's frame as readily as a disk.
+    let mut spread: Vec<f64> = Vec::new();
+    for ((first, class), again) in accepted.iter().zip(refine_all(image, &clean, rule)) {
         let provisional = !rim_shown(first);
         match again.filter(rim_shown) {
-            Some(r) => disks.push(Disk {
-                circle: r.circle,
-                class: *class,
-                edge: false,
-                support: r.support,
-            }),
-            None if !provisional => disks.push(Disk {
+            Some(r) => {
+                spread.push(r.residual_px);
+                disks.push(Disk {
+                    circle: r.circle,
+                    class: *class,
+                    edge: false,
+                    support: r.support,
+                })
+            }
+            None if !provisional && !cut_by_edge(first.circle) => disks.push(Disk {
                 circle: first.circle,
                 class: *class,
                 edge: false,
@@ -345,11 +388,7 @@ pub fn detect(
         }
     }
     for d in out.disks.iter_mut() {
-        let c = d.circle;
-        d.edge = c.x - c.r < 0.5
-            || c.y - c.r < 0.5
-            || c.x + c.r > image.width as f64 - 0.5
-            || c.y + c.r > image.height as f64 - 0.5;
+        d.edge = cut_by_edge(d.circle);
     }
     out.disks.sort_by(|a, b| {
         a.circle
@@ -358,7 +397,9 @@ pub fn detect(
             .total_cmp(&b.circle.y.round())
             .then(a.circle.x.total_cmp(&b.circle.x))
     });
-    Ok(out)
+    spread.sort_unstable_by(f64::total_cmp);
+    let scatter = spread.get(spread.len() / 2).copied();
+    (out, scatter)
 }
 
 /// Which disks lie in `region`.
@@ -401,6 +442,73 @@ fn region_mask(disks: &[Disk], region: Region) -> Vec<bool> {
             (0..circles.len())
                 .map(|k| find(&mut root, k) == biggest)
                 .collect()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bright disks (x, y, r) on a dark picture, each pixel the covered fraction on an 8 × 8
+    /// sub-grid.
+    fn picture(width: usize, height: usize, disks: &[[f64; 3]]) -> GreyImage {
+        let mut data = vec![0.1f32; width * height];
+        for row in 0..height {
+            for col in 0..width {
+                let mut inside = 0;
+                for a in 0..8 {
+                    for b in 0..8 {
+                        let (px, py) = (
+                            col as f64 + (b as f64 + 0.5) / 8.0,
+                            row as f64 + (a as f64 + 0.5) / 8.0,
+                        );
+                        if disks
+                            .iter()
+                            .any(|d| (px - d[0]).powi(2) + (py - d[1]).powi(2) <= d[2] * d[2])
+                        {
+                            inside += 1;
+                        }
+                    }
+                }
+                data[row * width + col] += 0.7 * inside as f32 / 64.0;
+            }
+        }
+        GreyImage {
+            width,
+            height,
+            data,
+        }
+    }
+
+    #[test]
+    fn disks_cut_by_the_pictures_edge_are_kept_and_flagged_even_centred_off_it() {
+        // Three whole disks; one cut by the bottom edge with its centre inside; one whose
+        // centre lies 6 px below the picture (two fifths of its rim inside).
+        let disks = [
+            [40.0, 40.0, 20.0],
+            [90.0, 40.0, 20.0],
+            [140.0, 40.0, 20.0],
+            [40.0, 100.0, 20.0],
+            [100.0, 126.0, 20.0],
+        ];
+        let image = picture(180, 120, &disks);
+        let range = RadiusRange {
+            min: 16.0,
+            max: 24.0,
+        };
+        let found = detect(&image, &[range], Region::Everything, Foreground::LocalMean).unwrap();
+        let near = |c: &Circle, x: f64, y: f64| (c.x - x).hypot(c.y - y) < 2.0;
+        let kept: Vec<(f64, f64, bool)> = found
+            .disks
+            .iter()
+            .map(|d| (d.circle.x, d.circle.y, d.edge))
+            .collect();
+        assert_eq!(found.disks.len(), 5, "{kept:?}");
+        for [x, y, _] in &disks {
+            let disk = found.disks.iter().find(|d| near(&d.circle, *x, *y));
+            let disk = disk.unwrap_or_else(|| panic!("({x}, {y}) found: {kept:?}"));
+            assert_eq!(disk.edge, *y > 60.0, "{kept:?}");
         }
     }
 }

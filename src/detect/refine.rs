@@ -35,10 +35,48 @@ pub struct Refined {
 
 /// Tukey biweight tuning constant (95% efficiency for Gaussian residuals).
 const TUKEY_C: f64 = 4.685;
-/// Rim points this far off the fitted circle (pixels) do not count as support.
+/// Rim points this far off the fitted circle (pixels) do not count as support …
 const SUPPORT_TOLERANCE_PX: f64 = 1.0;
-/// … or this fraction of the radius, when larger.
+/// … or this fraction of the radius, when larger, …
 const SUPPORT_TOLERANCE_FRACTION: f64 = 0.02;
+/// … or this many times the picture's rim scatter ([`RimRule::scatter_px`]), …
+const SUPPORT_SCATTER_FACTOR: f64 = 2.0;
+/// … but never more than this fraction of the radius.
+const SUPPORT_TOLERANCE_MAX_FRACTION: f64 = 0.06;
+
+/// What a rim point must show to support a circle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RimRule {
+    /// The steepness the fall across the rim must reach.
+    pub min_fall: f64,
+    /// The picture's typical scatter of rim points about their fitted circle, pixels (0 where
+    /// not measured). A real disk's outline is not a perfect circle: a lens that is not
+    /// telecentric shows its top and bottom faces a few pixels apart (a dark crescent on one
+    /// side), and contacts flatten it; the scatter, measured on the picture's own disks, widens
+    /// the tolerance for support where the camera makes it larger.
+    pub scatter_px: f64,
+}
+
+impl RimRule {
+    /// How far off the fitted circle of radius `r` a rim point still supports it, pixels:
+    /// max(1 px, 2% r, 2 × scatter), at most 6% r.
+    fn tolerance_px(&self, r: f64) -> f64 {
+        let widest = SUPPORT_TOLERANCE_MAX_FRACTION * r;
+        SUPPORT_TOLERANCE_PX
+            .max(SUPPORT_TOLERANCE_FRACTION * r)
+            .max((SUPPORT_SCATTER_FACTOR * self.scatter_px).min(widest))
+    }
+
+    /// Whether the scatter widens the tolerance of a circle of radius `r`.
+    pub fn widens(&self, r: f64) -> bool {
+        self.tolerance_px(r)
+            > RimRule {
+                scatter_px: 0.0,
+                ..*self
+            }
+            .tolerance_px(r)
+    }
+}
 
 /// Bilinear intensity at (x, y) in pixel coordinates (pixel centres at half-integers), or
 /// `None` outside the image.
@@ -177,12 +215,12 @@ const LATER_WINDOW: f64 = 0.12;
 const MIN_WINDOW_PX: f64 = 3.0;
 
 /// Refines `start` against `image`; `neighbours` are the nearby circles (the candidate itself
-/// excluded) and `min_fall` the steepness a rim must reach to count.
+/// excluded) and `rule` what a rim point must show to count.
 pub fn refine(
     image: &GreyImage,
     start: Circle,
     neighbours: &[Circle],
-    min_fall: f64,
+    rule: RimRule,
 ) -> Option<Refined> {
     let alpha = (2.0 / start.r)
         .sqrt()
@@ -227,7 +265,7 @@ pub fn refine(
             }
             free += 1;
             if let Some((s, fall)) = rim_on_ray(image, c, theta, half) {
-                if fall >= min_fall {
+                if fall >= rule.min_fall {
                     points.push((c.x + s * theta.cos(), c.y + s * theta.sin()));
                 }
             }
@@ -245,7 +283,7 @@ pub fn refine(
             .iter()
             .filter(|&&(x, y)| {
                 (((x - fit.x).powi(2) + (y - fit.y).powi(2)).sqrt() - fit.r).abs()
-                    <= SUPPORT_TOLERANCE_PX.max(SUPPORT_TOLERANCE_FRACTION * fit.r)
+                    <= rule.tolerance_px(fit.r)
             })
             .count();
         c = fit;
@@ -273,6 +311,14 @@ pub fn rim_falls(image: &GreyImage, c: Circle, rays: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The rule of a picture whose rim scatter is not measured.
+    fn rule(min_fall: f64) -> RimRule {
+        RimRule {
+            min_fall,
+            scatter_px: 0.0,
+        }
+    }
 
     /// A bright disk of radius `r` at (x, y) on a dark background, each pixel the covered
     /// fraction measured on a 16 × 16 sub-grid.
@@ -313,7 +359,7 @@ mod tests {
             y: 28.0,
             r: 13.0,
         };
-        let fit = refine(&image, start, &[], 0.05).expect("refines");
+        let fit = refine(&image, start, &[], rule(0.05)).expect("refines");
         assert!((fit.circle.x - truth.x).abs() < 0.03, "{fit:?}");
         assert!((fit.circle.y - truth.y).abs() < 0.03, "{fit:?}");
         assert!((fit.circle.r - truth.r).abs() < 0.05, "{fit:?}");
@@ -349,7 +395,7 @@ mod tests {
                 r: r0,
             },
             &[],
-            0.05,
+            rule(0.05),
         )
         .expect("refines");
         assert!((fit.circle.r - r0).abs() < 0.5, "{fit:?}");
@@ -391,7 +437,7 @@ mod tests {
                 r: r0,
             })
             .collect();
-        let fragment = refine(&image, c, &neighbours, 0.05).expect("refines");
+        let fragment = refine(&image, c, &neighbours, rule(0.05)).expect("refines");
         assert!(
             fragment.support >= super::super::disks::MIN_SUPPORT,
             "{fragment:?}"
@@ -399,7 +445,7 @@ mod tests {
         assert!(fragment.coverage < 0.2, "{fragment:?}");
         assert!(!super::super::disks::rim_shown(&fragment));
         // A whole disk cut in half by the same edge shows its rim on the visible half.
-        let cut = refine(&disk_image(w, h, x0, y0, r0), c, &[], 0.05).expect("refines");
+        let cut = refine(&disk_image(w, h, x0, y0, r0), c, &[], rule(0.05)).expect("refines");
         assert!(cut.coverage > 0.4, "{cut:?}");
         assert!(super::super::disks::rim_shown(&cut));
     }
@@ -416,6 +462,45 @@ mod tests {
             y: 20.0,
             r: 8.0,
         };
-        assert!(refine(&image, start, &[], 0.01).is_none());
+        assert!(refine(&image, start, &[], rule(0.01)).is_none());
+    }
+
+    /// A thick disk seen through a lens that is not telecentric: its top and bottom faces 8 px
+    /// apart, so its outline is two circles' union. Its rim points scatter about one circle by
+    /// more than a sharp rim's tolerance; with the scatter measured, they support it.
+    #[test]
+    fn a_disk_seen_in_parallax_is_supported_once_the_rim_scatter_is_measured() {
+        let (w, h, r) = (160, 160, 50.0);
+        let (top, bottom) = (
+            disk_image(w, h, 76.0, 80.0, r),
+            disk_image(w, h, 84.0, 80.0, r),
+        );
+        let image = GreyImage {
+            data: top
+                .data
+                .iter()
+                .zip(&bottom.data)
+                .map(|(a, b)| a.max(*b))
+                .collect(),
+            ..top
+        };
+        let start = Circle {
+            x: 80.0,
+            y: 80.0,
+            r,
+        };
+        let sharp = refine(&image, start, &[], rule(0.05)).expect("refines");
+        let measured = RimRule {
+            min_fall: 0.05,
+            scatter_px: sharp.residual_px,
+        };
+        assert!(measured.widens(r), "{sharp:?}");
+        let wide = refine(&image, start, &[], measured).expect("refines");
+        assert!(sharp.support < 0.7, "{sharp:?}");
+        assert!(wide.support > 0.9, "{wide:?}");
+        assert!(
+            (wide.circle.x - 80.0).abs() < 0.5 && (wide.circle.r - 51.0).abs() < 1.5,
+            "{wide:?}"
+        );
     }
 }
