@@ -360,7 +360,7 @@ fn find_disks(
                 disks.push(Disk {
                     circle: r.circle,
                     class: *class,
-                    edge: false,
+                    edge: cut_by_edge(r.circle),
                     support: r.support,
                 })
             }
@@ -386,9 +386,6 @@ fn find_disks(
                 reason: Rejection::Outside,
             });
         }
-    }
-    for d in out.disks.iter_mut() {
-        d.edge = cut_by_edge(d.circle);
     }
     out.disks.sort_by(|a, b| {
         a.circle
