@@ -445,37 +445,17 @@ fn region_mask(disks: &[Disk], region: Region) -> Vec<bool> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_pictures::covered;
     use super::*;
 
     /// Bright disks (x, y, r) on a dark picture, each pixel the covered fraction on an 8 × 8
     /// sub-grid.
     fn picture(width: usize, height: usize, disks: &[[f64; 3]]) -> GreyImage {
-        let mut data = vec![0.1f32; width * height];
-        for row in 0..height {
-            for col in 0..width {
-                let mut inside = 0;
-                for a in 0..8 {
-                    for b in 0..8 {
-                        let (px, py) = (
-                            col as f64 + (b as f64 + 0.5) / 8.0,
-                            row as f64 + (a as f64 + 0.5) / 8.0,
-                        );
-                        if disks
-                            .iter()
-                            .any(|d| (px - d[0]).powi(2) + (py - d[1]).powi(2) <= d[2] * d[2])
-                        {
-                            inside += 1;
-                        }
-                    }
-                }
-                data[row * width + col] += 0.7 * inside as f32 / 64.0;
-            }
-        }
-        GreyImage {
-            width,
-            height,
-            data,
-        }
+        covered(width, height, 8, |px, py| {
+            disks
+                .iter()
+                .any(|d| (px - d[0]).powi(2) + (py - d[1]).powi(2) <= d[2] * d[2])
+        })
     }
 
     #[test]

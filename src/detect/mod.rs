@@ -15,6 +15,42 @@ pub mod refine;
 pub mod sizes;
 pub mod track;
 
+/// Pictures drawn for the detection's tests.
+#[cfg(test)]
+pub(crate) mod test_pictures {
+    use crate::picture::GreyImage;
+
+    /// A `width` × `height` picture at 0.1 plus 0.7 times the fraction of each pixel's
+    /// `sub` × `sub` sample points (pixel (c, r) spans [c, c + 1] × [r, r + 1]) where `inside`
+    /// holds: bright shapes on a dark background.
+    pub fn covered(
+        width: usize,
+        height: usize,
+        sub: usize,
+        inside: impl Fn(f64, f64) -> bool,
+    ) -> GreyImage {
+        let mut data = vec![0.1f32; width * height];
+        for row in 0..height {
+            for col in 0..width {
+                let mut hits = 0;
+                for a in 0..sub {
+                    for b in 0..sub {
+                        let px = col as f64 + (b as f64 + 0.5) / sub as f64;
+                        let py = row as f64 + (a as f64 + 0.5) / sub as f64;
+                        hits += usize::from(inside(px, py));
+                    }
+                }
+                data[row * width + col] += 0.7 * hits as f32 / (sub * sub) as f32;
+            }
+        }
+        GreyImage {
+            width,
+            height,
+            data,
+        }
+    }
+}
+
 use crate::frame::{Domain, Wall};
 use crate::layout::ContactLayout;
 use crate::picture::GreyImage;

@@ -310,6 +310,8 @@ pub fn rim_falls(image: &GreyImage, c: Circle, rays: usize) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::disks::{rim_shown, MIN_SUPPORT};
+    use super::super::test_pictures::covered;
     use super::*;
 
     /// The rule of a picture whose rim scatter is not measured.
@@ -323,27 +325,9 @@ mod tests {
     /// A bright disk of radius `r` at (x, y) on a dark background, each pixel the covered
     /// fraction measured on a 16 × 16 sub-grid.
     fn disk_image(w: usize, h: usize, x: f64, y: f64, r: f64) -> GreyImage {
-        let mut data = vec![0f32; w * h];
-        for row in 0..h {
-            for col in 0..w {
-                let mut inside = 0;
-                for a in 0..16 {
-                    for b in 0..16 {
-                        let px = col as f64 + (b as f64 + 0.5) / 16.0;
-                        let py = row as f64 + (a as f64 + 0.5) / 16.0;
-                        if (px - x).powi(2) + (py - y).powi(2) <= r * r {
-                            inside += 1;
-                        }
-                    }
-                }
-                data[row * w + col] = 0.1 + 0.7 * inside as f32 / 256.0;
-            }
-        }
-        GreyImage {
-            width: w,
-            height: h,
-            data,
-        }
+        covered(w, h, 16, |px, py| {
+            (px - x).powi(2) + (py - y).powi(2) <= r * r
+        })
     }
 
     #[test]
@@ -372,21 +356,10 @@ mod tests {
         // disk): within 2% of the radius more than 90% of the rays find it on the circle; a
         // fixed 1 px tolerance gives 0.80 (measured).
         let (w, h, x0, y0, r0) = (160, 160, 80.0, 80.0, 64.0);
-        let mut data = vec![0.1f32; w * h];
-        for row in 0..h {
-            for col in 0..w {
-                let (dx, dy) = (col as f64 + 0.5 - x0, row as f64 + 0.5 - y0);
-                let rim = r0 + 1.1 * (7.0 * dy.atan2(dx)).sin();
-                if dx.hypot(dy) <= rim {
-                    data[row * w + col] = 0.8;
-                }
-            }
-        }
-        let image = GreyImage {
-            width: w,
-            height: h,
-            data,
-        };
+        let image = covered(w, h, 1, |px, py| {
+            let (dx, dy) = (px - x0, py - y0);
+            dx.hypot(dy) <= r0 + 1.1 * (7.0 * dy.atan2(dx)).sin()
+        });
         let fit = refine(
             &image,
             Circle {
@@ -409,21 +382,10 @@ mod tests {
         // edges, noise in a margin) support it on two thirds of them, but they cover a seventh
         // of the circle.
         let (w, h, x0, y0, r0) = (80, 100, 78.0, 50.0, 20.0);
-        let mut data = vec![0.1f32; w * h];
-        for row in 0..h {
-            for col in 0..w {
-                let (dx, dy) = (col as f64 + 0.5 - x0, row as f64 + 0.5 - y0);
-                let vertical = dx.abs() < 0.45 * dy.abs();
-                if vertical && dx.hypot(dy) <= r0 {
-                    data[row * w + col] = 0.8;
-                }
-            }
-        }
-        let image = GreyImage {
-            width: w,
-            height: h,
-            data,
-        };
+        let image = covered(w, h, 1, |px, py| {
+            let (dx, dy) = (px - x0, py - y0);
+            dx.abs() < 0.45 * dy.abs() && dx.hypot(dy) <= r0
+        });
         let c = Circle {
             x: x0,
             y: y0,
@@ -438,16 +400,13 @@ mod tests {
             })
             .collect();
         let fragment = refine(&image, c, &neighbours, rule(0.05)).expect("refines");
-        assert!(
-            fragment.support >= super::super::disks::MIN_SUPPORT,
-            "{fragment:?}"
-        );
+        assert!(fragment.support >= MIN_SUPPORT, "{fragment:?}");
         assert!(fragment.coverage < 0.2, "{fragment:?}");
-        assert!(!super::super::disks::rim_shown(&fragment));
+        assert!(!rim_shown(&fragment));
         // A whole disk cut in half by the same edge shows its rim on the visible half.
         let cut = refine(&disk_image(w, h, x0, y0, r0), c, &[], rule(0.05)).expect("refines");
         assert!(cut.coverage > 0.4, "{cut:?}");
-        assert!(super::super::disks::rim_shown(&cut));
+        assert!(rim_shown(&cut));
     }
 
     #[test]
