@@ -309,6 +309,13 @@ const QUICK_STARTS: [f64; 2] = [0.15, 0.5];
 pub const RETRY_RMS: f64 = 0.04;
 /// … from this ladder of loads, fitted first with an extra blur of [`SMOOTHING_PX`].
 const STARTS: [f64; 4] = [0.1, 0.3, 1.0, 3.0];
+/// A balanced start's loads are scanned from and to these many fringes at the centre per
+/// contact …
+const SCAN_RANGE: (f64, f64) = (0.1, 5.0);
+/// … in steps of this factor …
+const SCAN_STEP: f64 = 1.15;
+/// … and fitted from this many of the scan's deepest dips.
+const SCAN_KEPT: usize = 1;
 /// The extra blur of the first, coarse fit, pixels.
 const SMOOTHING_PX: f64 = 1.5;
 
@@ -468,6 +475,51 @@ pub fn fit_disk(
     Some(DiskFit::at_contacts(&p, (cost / targets).sqrt(), points))
 }
 
+/// The scales (loads in fringes at the centre, per contact) of `start` where the misfit is
+/// least along a geometric scan over [`SCAN_RANGE`] in steps of [`SCAN_STEP`]: the
+/// [`SCAN_KEPT`] deepest dips. Along a load shape of the right proportions the true minimum's
+/// basin is about ±15% of the loads wide, so a coarser ladder of scales steps over it.
+fn scanned_scales(model: &Model, start: &dyn Fn(f64) -> Vec<f64>) -> Vec<f64> {
+    let steps = ((SCAN_RANGE.1 / SCAN_RANGE.0).ln() / SCAN_STEP.ln()).ceil() as i32;
+    let scan: Vec<(f64, f64)> = (0..=steps)
+        .map(|k| {
+            let scale = SCAN_RANGE.0 * SCAN_STEP.powi(k);
+            (scale, model.evaluate(&start(scale)).0.norm_squared())
+        })
+        .collect();
+    let mut dips: Vec<(f64, f64)> = (0..scan.len())
+        .filter(|&k| {
+            (k == 0 || scan[k].1 <= scan[k - 1].1)
+                && (k + 1 == scan.len() || scan[k].1 <= scan[k + 1].1)
+        })
+        .map(|k| scan[k])
+        .collect();
+    dips.sort_by(|a, b| a.1.total_cmp(&b.1));
+    dips.iter().take(SCAN_KEPT).map(|d| d.0).collect()
+}
+
+/// The normal loads nearest `shape` (one per contact point) that balance a disk centred at
+/// `centre`: Σ_c f_c n̂_c = 0 with n̂_c the outward normal at each point, f = s − Aᵀ(AAᵀ)⁻¹A s
+/// for A the 2 × K matrix of the normals; loads that would pull are set to 0. `shape` itself
+/// where the points lie on one line (AAᵀ singular).
+fn balancing(points: &[[f64; 2]], centre: [f64; 2], shape: &[f64]) -> Vec<f64> {
+    let normals: Vec<[f64; 2]> = points
+        .iter()
+        .map(|p| {
+            let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
+            let d = dx.hypot(dy).max(f64::MIN_POSITIVE);
+            [dx / d, dy / d]
+        })
+        .collect();
+    let a = nalgebra::Matrix2xX::from_fn(normals.len(), |row, c| normals[c][row]);
+    let s = DVector::from_column_slice(shape);
+    let Some(inverse) = (&a * a.transpose()).try_inverse() else {
+        return shape.to_vec();
+    };
+    let f = &s - a.transpose() * (inverse * (&a * &s));
+    f.iter().map(|v| v.max(0.0)).collect()
+}
+
 /// Fits the disk again from each of `starts` (one (f_n, f_t) per contact point), directly and
 /// through the smoothed picture first, at the rim points of `previous`, and keeps `previous`
 /// unless a new fit is better: where none of a disk's own starts found the right minimum, its
@@ -524,7 +576,11 @@ const WALL_TURN_MAX_DEG: f64 = 45.0;
 /// `fit` is poorer than [`RETRY_RMS`], each wall contact in turn (`walls`: their indices in
 /// the disk's contact points, which face the walls) is tried at one point turned by each of
 /// [`WALL_TURNS_DEG`] and at two points either side, each fit started from `fit`'s loads with
-/// the wall's force shared among its points; the best is refined, and kept if it fits better.
+/// the wall's force shared among its points, and each one-point fit also from loads that
+/// balance the disk at the scale a scan finds best ([`balancing`], [`scanned_scales`]): under a
+/// few fringes the loads of the facing fit are often a fringe order off, and so is every
+/// placement started from them. The best is refined from its own loads, and kept if it fits
+/// better.
 pub fn place_wall_contacts(
     image: &GreyImage,
     (x, y, radius): (f64, f64, f64),
@@ -540,29 +596,59 @@ pub fn place_wall_contacts(
         }
         let base = best.clone();
         let facing = (base.points[w][1] - y).atan2(base.points[w][0] - x);
-        let attempt = |turns: &[f64]| -> Option<DiskFit> {
-            let (points, contact, start) = with_wall_at(&base, w, (x, y, radius), facing, turns);
+        let one_fringe = PI * 2.0 * radius * optics.fringe_value / 8.0;
+        // The fit with wall contact w at `turns`, from `from`'s loads, and where `scan`, from
+        // balancing loads at the scale a scan finds best: the first fit's loads may be a fringe
+        // order off, and then so is every placement started from them.
+        let attempt = |turns: &[f64], from: &DiskFit, scan: bool| -> Option<DiskFit> {
+            let (points, contact, start) = with_wall_at(from, w, (x, y, radius), facing, turns);
             let model = Model::new(image, (x, y, radius), margin, &points, optics, 0.0)?;
-            let (p, cost) = minimise(&model, start);
+            let shape = balancing(&points, [x, y], &vec![1.0; points.len()]);
+            let total: f64 = shape.iter().sum();
+            let loads = points.len() as f64;
+            let balanced = |scale: f64| {
+                let mut p: Vec<f64> = shape
+                    .iter()
+                    .flat_map(|f| [scale * one_fringe * loads * f / total, 0.0])
+                    .collect();
+                p.push(from.gain);
+                p
+            };
+            let scales = if scan && total > 0.0 {
+                scanned_scales(&model, &balanced)
+            } else {
+                Vec::new()
+            };
+            let (p, cost) = std::iter::once(minimise(&model, start))
+                .chain(scales.into_iter().map(|s| minimise(&model, balanced(s))))
+                .min_by(|a, b| a.1.total_cmp(&b.1))?;
             let rms = (cost / model.targets.len() as f64).sqrt();
             Some(DiskFit::new(&p, rms, points, contact))
         };
         let pairs = WALL_PAIR_DEG
             .iter()
             .flat_map(|&a| WALL_PAIR_DEG.iter().map(move |&b| vec![-a, b]));
-        let candidates = WALL_TURNS_DEG.iter().map(|&t| vec![t]).chain(pairs);
         let mut found: Option<(Vec<f64>, DiskFit)> = None;
-        let consider = |turns: Vec<f64>, found: &mut Option<(Vec<f64>, DiskFit)>| {
-            if let Some(f) = attempt(&turns) {
+        let consider = |turns: Vec<f64>,
+                        from: &DiskFit,
+                        scan: bool,
+                        found: &mut Option<(Vec<f64>, DiskFit)>| {
+            if let Some(f) = attempt(&turns, from, scan) {
                 if found.as_ref().map_or(true, |(_, g)| f.rms < g.rms) {
                     *found = Some((turns, f));
                 }
             }
         };
-        for turns in candidates {
-            consider(turns, &mut found);
+        // One point at each turn, scanned from balancing loads too; two points from the loads
+        // so far.
+        for &t in &WALL_TURNS_DEG {
+            consider(vec![t], &base, true, &mut found);
         }
-        // A pattern search: each point moved by ± the step while that improves the fit.
+        for turns in pairs {
+            consider(turns, &base, false, &mut found);
+        }
+        // A pattern search: each point moved by ± the step while that improves the fit, from
+        // the best fit's loads.
         for step in WALL_REFINE_DEG {
             for _ in 0..WALL_REFINE_SWEEPS {
                 let Some((turns, before)) = found.clone() else {
@@ -573,7 +659,7 @@ pub fn place_wall_contacts(
                         let mut moved = found.as_ref().map_or(turns.clone(), |f| f.0.clone());
                         moved[k] =
                             (moved[k] + sign * step).clamp(-WALL_TURN_MAX_DEG, WALL_TURN_MAX_DEG);
-                        consider(moved, &mut found);
+                        consider(moved, &before, false, &mut found);
                     }
                 }
                 if found.as_ref().is_some_and(|f| f.1.rms >= before.rms) {
@@ -825,5 +911,39 @@ mod tests {
         let loads = placed.loads();
         assert!((loads[0][0] - 2.0 * f).abs() < 0.05 * f, "{placed:?}");
         assert!((loads[1][0] - g).abs() < 0.05 * f, "{placed:?}");
+    }
+
+    #[test]
+    fn a_wall_contact_away_from_its_facing_point_is_found_under_several_fringes() {
+        // A disk pressed by the bottom wall 26° off its normal (f_b), balanced by the left and
+        // top walls; f_b shows about two fringes. Started at the facing point, the loads land a
+        // fringe order off, and every placement started from them stays there.
+        let (f, turn) = (1.0, 26f64);
+        let (nx, ny) = (
+            (turn - 90.0).to_radians().cos(),
+            (turn - 90.0).to_radians().sin(),
+        );
+        let f_b = 1.5 * f;
+        let (f_l, f_t) = (f_b * nx, -f_b * ny);
+        let mut frame = squeezed(&[(Wall::Bottom, f_b), (Wall::Left, f_l), (Wall::Top, f_t)]);
+        let touching = [[0.5 + 0.5 * nx, 0.5 + 0.5 * ny], [0.0, 0.5], [0.5, 1.0]];
+        frame.walls.as_mut().unwrap().extra = ["cx", "cy"]
+            .iter()
+            .enumerate()
+            .map(|(axis, name)| Column {
+                name: name.to_string(),
+                values: touching.iter().map(|p| p[axis]).collect(),
+            })
+            .collect();
+        let walls = [Wall::Bottom, Wall::Left, Wall::Top];
+        let (image, disk, facing, optics) = picture(&frame, &walls, f, 1.5);
+        let fit = fit_disk(&image, disk, 1.0, &facing, &optics, &[]).unwrap();
+        assert!(fit.rms > RETRY_RMS, "{fit:?}");
+        let placed = place_wall_contacts(&image, disk, 1.0, &[0, 1, 2], &optics, fit);
+        assert!(placed.rms < 0.02, "{placed:?}");
+        let loads = placed.loads();
+        for (k, want) in [f_b, f_l, f_t].iter().enumerate() {
+            assert!((loads[k][0] - want).abs() < 0.05 * f_b, "{k}: {placed:?}");
+        }
     }
 }
