@@ -577,9 +577,9 @@ const WALL_TURN_MAX_DEG: f64 = 45.0;
 /// the disk's contact points, which face the walls) is tried at one point turned by each of
 /// [`WALL_TURNS_DEG`] and at two points either side, each fit started from `fit`'s loads with
 /// the wall's force shared among its points, and each one-point fit also from loads that
-/// balance the disk at the scale a scan finds best ([`balancing`], [`scanned_scales`]): under a
-/// few fringes the loads of the facing fit are often a fringe order off, and so is every
-/// placement started from them. The best is refined from its own loads, and kept if it fits
+/// balance the disk at the scale a scan finds best ([`balancing`], [`scanned_scales`]), taken
+/// where it fits to [`RETRY_RMS`]: under a few fringes the loads of the facing fit are often a
+/// fringe order off, and so is every placement started from them. The best is refined from its own loads, and kept if it fits
 /// better.
 pub fn place_wall_contacts(
     image: &GreyImage,
@@ -619,10 +619,17 @@ pub fn place_wall_contacts(
             } else {
                 Vec::new()
             };
-            let (p, cost) = std::iter::once(minimise(&model, start))
-                .chain(scales.into_iter().map(|s| minimise(&model, balanced(s))))
-                .min_by(|a, b| a.1.total_cmp(&b.1))?;
-            let rms = (cost / model.targets.len() as f64).sqrt();
+            // A balanced start is taken only where it reaches RETRY_RMS: on a disk no fit
+            // resolves (a pinched corner, tens of fringes) its poor minimum is no better a guess.
+            let targets = model.targets.len() as f64;
+            let own = minimise(&model, start);
+            let (p, cost) = scales
+                .into_iter()
+                .map(|s| minimise(&model, balanced(s)))
+                .filter(|(_, c)| *c < own.1 && (c / targets).sqrt() <= RETRY_RMS)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap_or(own);
+            let rms = (cost / targets).sqrt();
             Some(DiskFit::new(&p, rms, points, contact))
         };
         let pairs = WALL_PAIR_DEG
