@@ -716,6 +716,7 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
             pictures,
             sizes: vec![6, 8],
             realizations: 2,
+            keep: None,
         };
         ensemble::run_ensemble(&case, &|| {}).unwrap()
     };

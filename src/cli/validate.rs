@@ -57,7 +57,8 @@ pub struct ValidateArgs {
     #[arg(long)]
     pub margin_px: Option<f64>,
     /// Write each case's measured images, overlay, true and detected frames below this folder
-    /// (one folder per case, such as px40_q1.4).
+    /// (one folder per case, such as px40_q1.4); with --ensemble, each packing's pictures,
+    /// optics.json and true, fitted and G² frames (px40_q1.4_fringes1.5/L24/r000/).
     #[arg(long)]
     pub keep: Option<PathBuf>,
     /// Also write every figure to this JSON file.
@@ -217,6 +218,12 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
             pictures,
             sizes: args.sizes.clone(),
             realizations: args.realizations,
+            keep: args.keep.as_ref().map(|k| {
+                k.join(format!(
+                    "px{}_q{}_fringes{}",
+                    case.px_per_d, case.size_ratio, case.fringes
+                ))
+            }),
         };
         let m = ensemble::run_ensemble(&ensemble_case, &|| bar.inc(1)).with_context(|| {
             format!(

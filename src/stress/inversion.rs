@@ -232,12 +232,27 @@ impl<'a> Model<'a> {
     /// Residuals (model − image) at the targets and their Jacobian for parameters
     /// p = (f_n,1, f_t,1, …, f_n,C, f_t,C, g).
     fn evaluate(&self, p: &[f64]) -> (DVector<f64>, DMatrix<f64>) {
+        let params = p.len();
+        let (residual, by_rows) = self.blurred(p, true);
+        let jac = DMatrix::from_row_slice(self.targets.len(), params, &by_rows);
+        (residual, jac)
+    }
+
+    /// The sum of squared residuals alone, without the Jacobian (a scan's cost).
+    fn misfit(&self, p: &[f64]) -> f64 {
+        self.blurred(p, false).0.norm_squared()
+    }
+
+    /// Residuals at the targets and, with `derivatives`, the Jacobian's rows (row-major).
+    fn blurred(&self, p: &[f64], derivatives: bool) -> (DVector<f64>, Vec<f64>) {
         let o = self.optics;
         let params = p.len();
         let gain = p[params - 1];
         let weight = 1.0 / (o.supersample * o.supersample) as f64;
-        // Per pixel: the derivatives of the unblurred intensity, then the intensity itself.
-        let width = params + 1;
+        // Per pixel: with derivatives those of the unblurred intensity first, then the
+        // intensity itself (last).
+        let width = if derivatives { params + 1 } else { 1 };
+        let level_at = width - 1;
         let mut field = vec![0.0; self.pixels * width];
         for (k, basis) in &self.inside {
             let mut s = [0.0; 3];
@@ -250,20 +265,24 @@ impl<'a> Model<'a> {
             let n = o.fringe_order(diff);
             let (level, slope) = o.level_and_slope(n);
             let g = &mut field[k * width..(k + 1) * width];
-            g[params] += weight * gain * level;
-            g[params - 1] += weight * level;
-            if diff > 0.0 {
-                // dI/dN · dN/dσ along each unit load.
-                let scale = weight * gain * slope / (o.fringe_value * diff);
-                for (gi, b) in g.iter_mut().zip(basis) {
-                    *gi += scale * ((s[0] - s[1]) * (b[0] - b[1]) + 4.0 * s[2] * b[2]);
+            g[level_at] += weight * gain * level;
+            if derivatives {
+                g[params - 1] += weight * level;
+                if diff > 0.0 {
+                    // dI/dN · dN/dσ along each unit load.
+                    let scale = weight * gain * slope / (o.fringe_value * diff);
+                    for (gi, b) in g.iter_mut().zip(basis) {
+                        *gi += scale * ((s[0] - s[1]) * (b[0] - b[1]) + 4.0 * s[2] * b[2]);
+                    }
                 }
             }
         }
         for (k, &count) in self.outside.iter().enumerate() {
             let level = weight * count * o.background;
-            field[k * width + params] += gain * level;
-            field[k * width + params - 1] += level;
+            field[k * width + level_at] += gain * level;
+            if derivatives {
+                field[k * width + params - 1] += level;
+            }
         }
         // The Gaussian blur is separable: along the rows where the targets' blur down the
         // columns reads, then down the columns at the targets only. No target is within the
@@ -280,7 +299,14 @@ impl<'a> Model<'a> {
             }
         }
         let mut residual = DVector::zeros(self.targets.len());
-        let mut by_rows = vec![0.0; self.targets.len() * params];
+        let mut by_rows = vec![
+            0.0;
+            if derivatives {
+                self.targets.len() * params
+            } else {
+                0
+            }
+        ];
         let mut blurred = vec![0.0; width];
         for (t, &(k, observed)) in self.targets.iter().enumerate() {
             blurred.fill(0.0);
@@ -293,11 +319,12 @@ impl<'a> Model<'a> {
                     *o += wa * v;
                 }
             }
-            residual[t] = blurred[params] - observed;
-            by_rows[t * params..(t + 1) * params].copy_from_slice(&blurred[..params]);
+            residual[t] = blurred[level_at] - observed;
+            if derivatives {
+                by_rows[t * params..(t + 1) * params].copy_from_slice(&blurred[..params]);
+            }
         }
-        let jac = DMatrix::from_row_slice(self.targets.len(), params, &by_rows);
-        (residual, jac)
+        (residual, by_rows)
     }
 }
 
@@ -553,6 +580,274 @@ pub fn refit(
             DiskFit::new(&p, rms, previous.points.clone(), previous.contact.clone())
         }
         _ => previous,
+    }
+}
+
+/// The turns from the facing point at which [`fit_balanced_family`] tries each wall contact,
+/// degrees …
+const FAMILY_TURNS_DEG: [f64; 5] = [-30.0, -15.0, 0.0, 15.0, 30.0];
+/// … the loads along the family it scans at each placement (the true minimum's basin is about
+/// ±5% of the loads wide along it) …
+const FAMILY_STEPS: usize = 64;
+/// … the largest |f_t| / f_n it admits (a Coulomb bound loose enough for any grain) …
+const FAMILY_MAX_FRICTION: f64 = 1.0;
+/// … the largest load per unknown contact, in fringes at the centre as a diametral pair …
+const FAMILY_MAX_FRINGES: f64 = 5.0;
+/// … the scan's best points it fits from …
+const FAMILY_KEPT: usize = 2;
+/// … and the steps by which the best fit's wall contacts are then turned while that improves it
+/// (within [`WALL_TURN_MAX_DEG`]), degrees.
+const FAMILY_REFINE_DEG: [f64; 2] = [7.5, 3.75];
+/// A balanced fit replaces a disk's fit only where its residual is below this fraction of the
+/// old one: among fits that stay poor, a slightly lower residual is no evidence of truer loads.
+const FAMILY_GAIN: f64 = 0.8;
+
+/// The fit of a disk one or two of whose contacts are unknown and the rest `known` ((f_n, f_t)
+/// from well-fitted neighbours, Newton's third law), among the loads that hold it in balance:
+/// the net force Σ_c (−f_n,c n̂_c + f_t,c t̂_c) = 0 and the torque R Σ_c f_t,c = 0 give one
+/// unknown contact's loads (in the least-squares sense) and leave two unknowns' four loads one
+/// free parameter. Each wall contact among them (`turnable`) is tried at each of
+/// [`FAMILY_TURNS_DEG`] from the point facing its wall, the family scanned at each placement
+/// ([`FAMILY_STEPS`] loads within the Coulomb bound [`FAMILY_MAX_FRICTION`] and
+/// [`FAMILY_MAX_FRINGES`]), the [`FAMILY_KEPT`] best fitted and the best one's placements
+/// refined. A disk pressed into a corner by two sliding wall contacts shows its fringes only
+/// near loads of the right shape *and* tangential forces of the right sign, which no start
+/// with f_t = 0 reaches; the balance gives both. `previous` is kept unless the new fit is
+/// better by [`FAMILY_GAIN`] (or the unknowns are not one or two).
+#[allow(clippy::too_many_arguments)]
+pub fn fit_balanced_family(
+    image: &GreyImage,
+    (x, y, radius): (f64, f64, f64),
+    margin: f64,
+    optics: &Optics,
+    points: &[[f64; 2]],
+    known: &[Option<[f64; 2]>],
+    turnable: &[bool],
+    previous: DiskFit,
+) -> DiskFit {
+    let unknown: Vec<usize> = (0..points.len()).filter(|&c| known[c].is_none()).collect();
+    if !(1..=2).contains(&unknown.len()) {
+        return previous;
+    }
+    let one_fringe = PI * 2.0 * radius * optics.fringe_value / 8.0;
+    let placed = |turns: &[f64]| {
+        let mut at = points.to_vec();
+        for (&c, turn) in unknown.iter().zip(turns) {
+            let a = (points[c][1] - y).atan2(points[c][0] - x) + turn.to_radians();
+            at[c] = [x + radius * a.cos(), y + radius * a.sin()];
+        }
+        at
+    };
+    let fitted = |turns: Vec<f64>, start: Vec<f64>| -> Option<(DiskFit, Vec<f64>)> {
+        let at = placed(&turns);
+        let model = Model::new(image, (x, y, radius), margin, &at, optics, 0.0)?;
+        let (p, cost) = minimise(&model, start);
+        let rms = (cost / model.targets.len() as f64).sqrt();
+        Some((DiskFit::at_contacts(&p, rms, &at), turns))
+    };
+    // Every combination of the unknowns' turns.
+    let mut combinations: Vec<Vec<f64>> = vec![Vec::new()];
+    for &c in &unknown {
+        let turns: &[f64] = if turnable[c] { &FAMILY_TURNS_DEG } else { &[0.0] };
+        combinations = combinations
+            .into_iter()
+            .flat_map(|head| {
+                turns.iter().map(move |&t| {
+                    let mut next = head.clone();
+                    next.push(t);
+                    next
+                })
+            })
+            .collect();
+    }
+    // The scan's best (misfit, turns, parameters), least first.
+    let mut kept: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+    for turns in combinations {
+        let at = placed(&turns);
+        let Some(family) = BalancedFamily::of(&at, [x, y], known, &unknown) else {
+            continue;
+        };
+        let Some((t0, t1)) = family.range(FAMILY_MAX_FRICTION, FAMILY_MAX_FRINGES * one_fringe)
+        else {
+            continue;
+        };
+        let Some(model) = Model::new(image, (x, y, radius), margin, &at, optics, 0.0) else {
+            continue;
+        };
+        let steps = if family.is_line() { FAMILY_STEPS } else { 1 };
+        for step in 0..steps {
+            let t = t0 + (t1 - t0) * (step as f64 + 0.5) / steps as f64;
+            let mut p = family.loads(t);
+            p.push(previous.gain);
+            let cost = model.misfit(&p);
+            if kept.len() < FAMILY_KEPT || cost < kept[kept.len() - 1].0 {
+                kept.push((cost, turns.clone(), p));
+                kept.sort_by(|a, b| a.0.total_cmp(&b.0));
+                kept.truncate(FAMILY_KEPT);
+            }
+        }
+    }
+    let Some(mut best) = kept
+        .into_iter()
+        .filter_map(|(_, turns, p)| fitted(turns, p))
+        .min_by(|a, b| a.0.rms.total_cmp(&b.0.rms))
+    else {
+        return previous;
+    };
+    // A pattern search on the placements, from the best fit's loads.
+    for step in FAMILY_REFINE_DEG {
+        for _ in 0..WALL_REFINE_SWEEPS {
+            let before = best.0.rms;
+            for (slot, &c) in unknown.iter().enumerate() {
+                if !turnable[c] {
+                    continue;
+                }
+                for sign in [-1.0, 1.0] {
+                    let mut turns = best.1.clone();
+                    turns[slot] =
+                        (turns[slot] + sign * step).clamp(-WALL_TURN_MAX_DEG, WALL_TURN_MAX_DEG);
+                    let mut start: Vec<f64> = best
+                        .0
+                        .normal
+                        .iter()
+                        .zip(&best.0.tangential)
+                        .flat_map(|(n, t)| [*n, *t])
+                        .collect();
+                    start.push(best.0.gain);
+                    if let Some(f) = fitted(turns, start).filter(|f| f.0.rms < best.0.rms) {
+                        best = f;
+                    }
+                }
+            }
+            if best.0.rms >= before {
+                break;
+            }
+        }
+    }
+    if best.0.rms < FAMILY_GAIN * previous.rms {
+        best.0
+    } else {
+        previous
+    }
+}
+
+/// The loads that balance a disk with one or two unknown contacts: every contact's
+/// (f_n, f_t) = `base` + t · `direction`, the direction zero along the known contacts (and
+/// everywhere for one unknown).
+struct BalancedFamily {
+    base: Vec<f64>,
+    direction: Vec<f64>,
+    unknown: Vec<usize>,
+}
+
+impl BalancedFamily {
+    /// The family of a disk centred at `centre` with contact `points`, `known` loads and the
+    /// `unknown` contacts: with A the 3 × 2K matrix of the net force's and the torque's terms,
+    /// the unknowns' loads x solve A_U x = −A_K k; one unknown's by least squares, two
+    /// unknowns' as x = x₀ + t v, x₀ the least-norm solution and v spanning A_U's null space.
+    /// `None` where the system is singular (contacts in line with the centre).
+    fn of(
+        points: &[[f64; 2]],
+        centre: [f64; 2],
+        known: &[Option<[f64; 2]>],
+        unknown: &[usize],
+    ) -> Option<BalancedFamily> {
+        let terms = |p: [f64; 2]| {
+            let b = (p[1] - centre[1]).atan2(p[0] - centre[0]);
+            let (n, t) = ([b.cos(), b.sin()], [-b.sin(), b.cos()]);
+            // Columns f_n, f_t; rows force x, force y, torque / R.
+            [[-n[0], t[0]], [-n[1], t[1]], [0.0, 1.0]]
+        };
+        let mut base = vec![0.0; 2 * points.len()];
+        let mut rhs = DVector::zeros(3);
+        for (c, k) in known.iter().enumerate() {
+            if let Some([fn_, ft]) = *k {
+                let a = terms(points[c]);
+                for row in 0..3 {
+                    rhs[row] -= a[row][0] * fn_ + a[row][1] * ft;
+                }
+                base[2 * c] = fn_;
+                base[2 * c + 1] = ft;
+            }
+        }
+        let columns = 2 * unknown.len();
+        let au = DMatrix::from_fn(3, columns, |row, col| {
+            terms(points[unknown[col / 2]])[row][col % 2]
+        });
+        let (x0, v) = if unknown.len() == 1 {
+            let x = (au.transpose() * &au).try_inverse()? * au.transpose() * &rhs;
+            (x, DVector::zeros(columns))
+        } else {
+            let x = au.transpose() * (&au * au.transpose()).try_inverse()? * &rhs;
+            let eig = (au.transpose() * &au).symmetric_eigen();
+            let least = (0..columns).min_by(|&a, &b| {
+                eig.eigenvalues[a]
+                    .abs()
+                    .total_cmp(&eig.eigenvalues[b].abs())
+            })?;
+            let mut v = eig.eigenvectors.column(least).into_owned();
+            // Oriented so that growing t loads the unknowns.
+            if (0..unknown.len()).map(|s| v[2 * s]).sum::<f64>() < 0.0 {
+                v = -v;
+            }
+            (x, v)
+        };
+        let mut direction = vec![0.0; 2 * points.len()];
+        for (slot, &c) in unknown.iter().enumerate() {
+            for part in 0..2 {
+                base[2 * c + part] = x0[2 * slot + part];
+                direction[2 * c + part] = v[2 * slot + part];
+            }
+        }
+        Some(BalancedFamily {
+            base,
+            direction,
+            unknown: unknown.to_vec(),
+        })
+    }
+
+    /// Whether the family is a line (two unknowns) rather than one point.
+    fn is_line(&self) -> bool {
+        self.direction.iter().any(|d| *d != 0.0)
+    }
+
+    /// The parameters (f_n, f_t per contact) at `t`.
+    fn loads(&self, t: f64) -> Vec<f64> {
+        self.base
+            .iter()
+            .zip(&self.direction)
+            .map(|(b, d)| b + t * d)
+            .collect()
+    }
+
+    /// The range of t where the unknowns push (f_n ≥ 0) within |f_t| ≤ `friction` f_n and
+    /// f_n ≤ `max_load` (t = 0 alone for one point); `None` where it is empty.
+    fn range(&self, friction: f64, max_load: f64) -> Option<(f64, f64)> {
+        let (mut lo, mut hi) = if self.is_line() {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (0.0, 0.0)
+        };
+        let mut feasible = true;
+        // Each condition a + t b ≥ 0.
+        let mut at_least = |a: f64, b: f64| {
+            if b == 0.0 {
+                feasible &= a >= 0.0;
+            } else if b > 0.0 {
+                lo = lo.max(-a / b);
+            } else {
+                hi = hi.min(-a / b);
+            }
+        };
+        for &c in &self.unknown {
+            let (n0, nd) = (self.base[2 * c], self.direction[2 * c]);
+            let (t0, td) = (self.base[2 * c + 1], self.direction[2 * c + 1]);
+            at_least(n0, nd);
+            at_least(max_load - n0, -nd);
+            at_least(friction * n0 - t0, friction * nd - td);
+            at_least(friction * n0 + t0, friction * nd + td);
+        }
+        (feasible && lo.is_finite() && hi.is_finite() && lo <= hi).then_some((lo, hi))
     }
 }
 

@@ -181,7 +181,7 @@ fn fit_all(
     for (&(k, _), &slot) in layout.walls.iter().zip(&layout.slots().1) {
         walls[k].push(slot);
     }
-    let mut fits: Vec<Option<DiskFit>> = layout
+    let fits: Vec<Option<DiskFit>> = layout
         .disks
         .par_iter()
         .zip(points)
@@ -198,14 +198,109 @@ fn fit_all(
             ))
         })
         .collect();
-    for _ in 0..NEIGHBOUR_PASSES {
-        let refitted = refit_from_neighbours(stress, layout, points, margin_px, optics, &fits);
-        if refitted == fits {
-            break;
+    let neighbour_passes = |mut fits: Vec<Option<DiskFit>>| {
+        for _ in 0..NEIGHBOUR_PASSES {
+            let refitted = refit_from_neighbours(stress, layout, points, margin_px, optics, &fits);
+            if refitted == fits {
+                break;
+            }
+            fits = refitted;
         }
-        fits = refitted;
+        fits
+    };
+    let fits = neighbour_passes(fits);
+    let balanced = fit_balanced_families(stress, layout, points, margin_px, optics, &fits);
+    if balanced == fits {
+        return fits;
     }
-    fits
+    neighbour_passes(balanced)
+}
+
+/// Refits every poorly fitted disk with one or two contacts its well-fitted neighbours do not
+/// give (its wall contacts, and pairs with poorly fitted disks) among the loads that balance it
+/// ([`inversion::fit_balanced_family`]).
+fn fit_balanced_families(
+    stress: &GreyImage,
+    layout: &ContactLayout,
+    points: &[Vec<[f64; 2]>],
+    margin_px: f64,
+    optics: &Optics,
+    fits: &[Option<DiskFit>],
+) -> Vec<Option<DiskFit>> {
+    let known = NeighbourLoads::of(layout, fits).from_good;
+    let mut on_wall: Vec<Vec<bool>> = points.iter().map(|p| vec![false; p.len()]).collect();
+    for (&(k, _), &slot) in layout.walls.iter().zip(&layout.slots().1) {
+        on_wall[k][slot] = true;
+    }
+    fits.par_iter()
+        .zip(&layout.disks)
+        .zip(points)
+        .zip(known.par_iter().zip(&on_wall))
+        .map(|(((fit, &[x, y, r]), points), (known, on_wall))| {
+            let fit = fit.clone()?;
+            if fits_well(&fit) {
+                return Some(fit);
+            }
+            Some(inversion::fit_balanced_family(
+                stress,
+                (x, y, r),
+                margin_px,
+                optics,
+                points,
+                known,
+                on_wall,
+                fit,
+            ))
+        })
+        .collect()
+}
+
+/// Each disk's contact loads as its own fit and its neighbours' fits give them.
+struct NeighbourLoads {
+    /// Each disk's own (f_n, f_t) per contact (none where it was not fitted).
+    own: Vec<Vec<[f64; 2]>>,
+    /// The same with each contact shared with a fitted disk at that disk's values.
+    shared: Vec<Vec<[f64; 2]>>,
+    /// Per contact, the value a well-fitted neighbour gives it (Newton's third law).
+    from_good: Vec<Vec<Option<[f64; 2]>>>,
+    /// Per contact, the value any fitted neighbour gives it.
+    from_fitted: Vec<Vec<Option<[f64; 2]>>>,
+}
+
+impl NeighbourLoads {
+    fn of(layout: &ContactLayout, fits: &[Option<DiskFit>]) -> NeighbourLoads {
+        // Each disk's own (f_n, f_t) per contact, and the same with its neighbours' values put in.
+        let own: Vec<Vec<[f64; 2]>> = fits
+            .iter()
+            .map(|f| f.as_ref().map_or(Vec::new(), DiskFit::loads))
+            .collect();
+        let mut shared = own.clone();
+        let unknown = || -> Vec<Vec<Option<[f64; 2]>>> {
+            shared.iter().map(|s| vec![None; s.len()]).collect()
+        };
+        let (mut from_good, mut from_fitted) = (unknown(), unknown());
+        for (&[i, j], &[a, b]) in layout.pairs.iter().zip(&layout.slots().0) {
+            if let (Some(fi), Some(fj)) = (&fits[i], &fits[j]) {
+                let (of_j, of_i) = (own[j][b], own[i][a]);
+                shared[i][a] = of_j;
+                shared[j][b] = of_i;
+                from_fitted[i][a] = Some(of_j);
+                from_fitted[j][b] = Some(of_i);
+                if fits_well(fj) {
+                    from_good[i][a] = Some(of_j);
+                }
+                if fits_well(fi) {
+                    from_good[j][b] = Some(of_i);
+                }
+            }
+        }
+        NeighbourLoads {
+            own,
+            shared,
+            from_good,
+            from_fitted,
+        }
+    }
 }
 
 /// Whether a fit reached the noise floor's neighbourhood ([`inversion::RETRY_RMS`]).
@@ -226,30 +321,12 @@ fn refit_from_neighbours(
     optics: &Optics,
     fits: &[Option<DiskFit>],
 ) -> Vec<Option<DiskFit>> {
-    // Each disk's own (f_n, f_t) per contact, and the same with its neighbours' values put in.
-    let own: Vec<Vec<[f64; 2]>> = fits
-        .iter()
-        .map(|f| f.as_ref().map_or(Vec::new(), DiskFit::loads))
-        .collect();
-    let mut shared = own.clone();
-    let unknown =
-        || -> Vec<Vec<Option<[f64; 2]>>> { shared.iter().map(|s| vec![None; s.len()]).collect() };
-    let (mut from_good, mut from_fitted) = (unknown(), unknown());
-    for (&[i, j], &[a, b]) in layout.pairs.iter().zip(&layout.slots().0) {
-        if let (Some(fi), Some(fj)) = (&fits[i], &fits[j]) {
-            let (of_j, of_i) = (own[j][b], own[i][a]);
-            shared[i][a] = of_j;
-            shared[j][b] = of_i;
-            from_fitted[i][a] = Some(of_j);
-            from_fitted[j][b] = Some(of_i);
-            if fits_well(fj) {
-                from_good[i][a] = Some(of_j);
-            }
-            if fits_well(fi) {
-                from_good[j][b] = Some(of_i);
-            }
-        }
-    }
+    let NeighbourLoads {
+        own,
+        shared,
+        from_good,
+        from_fitted,
+    } = NeighbourLoads::of(layout, fits);
     fits.par_iter()
         .zip(&layout.disks)
         .zip(points)

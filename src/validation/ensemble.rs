@@ -17,6 +17,7 @@ use photonet_sim::protocol::realization_seed;
 use photonet_sim::render::camera as render;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 
 /// How the two pictures reach the pipeline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -40,6 +41,8 @@ pub struct EnsembleCase {
     pub sizes: Vec<usize>,
     /// Realizations per size.
     pub realizations: usize,
+    /// Where each packing's pictures, optics and frames are written (`L<l>/r<NNN>/`), if anywhere.
+    pub keep: Option<PathBuf>,
 }
 
 /// What the analysis sees of one route.
@@ -248,12 +251,14 @@ impl Triple {
     }
 }
 
-/// Renders `truth` at the case's look and reads it back twice.
+/// Renders `truth` at the case's look and reads it back twice; with `keep`, writes there what
+/// `photonet detect` needs to read the packing again and the three frames.
 fn read_back(
     truth: Frame,
     l: usize,
     case: &EnsembleCase,
     seed: u64,
+    keep: Option<&Path>,
 ) -> Result<Triple, ValidationError> {
     let cam = camera(&case.look, &truth)?;
     let r = render::render(&truth, &cam, seed);
@@ -271,6 +276,17 @@ fn read_back(
         ..with_optics.stress.clone()
     };
     let g2 = pipeline::measure(analysed.found.clone(), &polar, &g2_only, Default::default());
+    if let Some(dir) = keep {
+        write_packing(
+            dir,
+            &bright,
+            &polar,
+            &cam.pixel_optics(),
+            &r.truth,
+            &analysed.frame,
+            &g2.frame,
+        )?;
+    }
     let mut fitted_on_truth = r.truth.clone();
     fitted_on_truth
         .particles
@@ -291,6 +307,38 @@ fn read_back(
         fitted_on_truth,
         matched,
     })
+}
+
+/// One packing's pictures, optics.json (as `photonet render` writes it), and its true, fitted
+/// and G² frames.
+fn write_packing(
+    dir: &Path,
+    bright: &GreyImage,
+    polar: &GreyImage,
+    optics: &photonet_sim::render::optics::Optics,
+    truth: &Frame,
+    fitted: &Frame,
+    g2: &Frame,
+) -> Result<(), ValidationError> {
+    let failed = |path: &Path, message: String| ValidationError::Write {
+        path: path.to_path_buf(),
+        message,
+    };
+    std::fs::create_dir_all(dir).map_err(|e| failed(dir, e.to_string()))?;
+    for (name, image) in [("bright.png", bright), ("polar.png", polar)] {
+        let path = dir.join(name);
+        image
+            .to_luma8()
+            .save(&path)
+            .map_err(|e| failed(&path, e.to_string()))?;
+    }
+    let path = dir.join("optics.json");
+    let json = serde_json::to_string_pretty(optics).map_err(|e| failed(&path, e.to_string()))?;
+    std::fs::write(&path, json + "\n").map_err(|e| failed(&path, e.to_string()))?;
+    truth.write(&dir.join("truth"))?;
+    fitted.write(&dir.join("fitted"))?;
+    g2.write(&dir.join("g2"))?;
+    Ok(())
 }
 
 /// The two renderings packed into one 8-bit RGB picture (bright in red, polarized in green,
@@ -354,7 +402,11 @@ pub fn run_ensemble(
         .map(|&(l, r)| {
             let seed = realization_seed(look.seed, l as u64, r as u64);
             let truth = packing(look.size_ratio, l, look.rho, seed)?;
-            let t = read_back(truth, l, case, seed ^ 0x5eed);
+            let keep = case
+                .keep
+                .as_ref()
+                .map(|k| k.join(format!("L{l}")).join(format!("r{r:03}")));
+            let t = read_back(truth, l, case, seed ^ 0x5eed, keep.as_deref());
             tick();
             t
         })
