@@ -648,7 +648,11 @@ pub fn fit_balanced_family(
     // Every combination of the unknowns' turns.
     let mut combinations: Vec<Vec<f64>> = vec![Vec::new()];
     for &c in &unknown {
-        let turns: &[f64] = if turnable[c] { &FAMILY_TURNS_DEG } else { &[0.0] };
+        let turns: &[f64] = if turnable[c] {
+            &FAMILY_TURNS_DEG
+        } else {
+            &[0.0]
+        };
         combinations = combinations
             .into_iter()
             .flat_map(|head| {
@@ -1246,6 +1250,133 @@ mod tests {
         let loads = placed.loads();
         for (k, want) in [f_b, f_l, f_t].iter().enumerate() {
             assert!((loads[k][0] - want).abs() < 0.05 * f_b, "{k}: {placed:?}");
+        }
+    }
+
+    #[test]
+    fn the_balanced_family_holds_the_disk_in_balance_and_meets_the_truth() {
+        // A disk of radius 1 at the origin with four contacts balanced by construction: two
+        // known, the other two's loads found along the family.
+        let points = [[1.0, 0.0], [0.0, -1.0], [-1.0, 0.1f64], [-0.3, 0.95]]
+            .map(|p| {
+                let n = p[0].hypot(p[1]);
+                [p[0] / n, p[1] / n]
+            })
+            .to_vec();
+        let net = |loads: &[f64]| {
+            let (mut fx, mut fy, mut torque) = (0.0, 0.0, 0.0);
+            for (c, p) in points.iter().enumerate() {
+                let (fn_, ft) = (loads[2 * c], loads[2 * c + 1]);
+                fx += -fn_ * p[0] - ft * p[1];
+                fy += -fn_ * p[1] + ft * p[0];
+                torque += ft;
+            }
+            (fx, fy, torque)
+        };
+        let known = [None, None, Some([0.4, 0.05]), Some([0.7, -0.1])];
+        let family = BalancedFamily::of(&points, [0.0, 0.0], &known, &[0, 1]).unwrap();
+        assert!(family.is_line());
+        for t in [-2.0, 0.0, 0.5, 3.0] {
+            let (fx, fy, torque) = net(&family.loads(t));
+            assert!(
+                fx.abs() + fy.abs() + torque.abs() < 1e-12,
+                "{t}: {fx} {fy} {torque}"
+            );
+        }
+        let (t0, t1) = family.range(1.0, 10.0).unwrap();
+        for t in [t0, t1] {
+            let l = family.loads(t);
+            for c in [0, 1] {
+                assert!(
+                    l[2 * c] >= -1e-12 && l[2 * c + 1].abs() <= l[2 * c] + 1e-12,
+                    "{l:?}"
+                );
+            }
+        }
+        // One unknown: the balance gives its loads, the ones that made the disk balanced.
+        let full = family.loads(0.5 * (t0 + t1));
+        let known = [
+            Some([full[0], full[1]]),
+            None,
+            Some([full[4], full[5]]),
+            Some([full[6], full[7]]),
+        ];
+        let one = BalancedFamily::of(&points, [0.0, 0.0], &known, &[1]).unwrap();
+        assert!(!one.is_line());
+        assert_eq!(one.range(1.0, 10.0), Some((0.0, 0.0)));
+        let l = one.loads(0.0);
+        assert!(
+            (l[2] - full[2]).abs() + (l[3] - full[3]).abs() < 1e-9,
+            "{l:?} {full:?}"
+        );
+    }
+
+    #[test]
+    fn a_disk_pressed_into_a_corner_by_two_sliding_contacts_is_fitted_among_its_balanced_loads() {
+        // The right and bottom walls touch 15° off their normals, away from the corner, as
+        // the simulator's rows of wall disks do; two contacts alone hold a disk only along the
+        // chord between them, 30° off each normal: f_t = f_n tan 30°, a sliding contact.
+        let f = 1.0;
+        let rim = |degrees: f64| {
+            let a = degrees.to_radians();
+            [0.5 + 0.5 * a.cos(), 0.5 + 0.5 * a.sin()]
+        };
+        let touching = [rim(15.0), rim(-105.0)];
+        let chord = {
+            let d = [
+                touching[1][0] - touching[0][0],
+                touching[1][1] - touching[0][1],
+            ];
+            let n = d[0].hypot(d[1]);
+            [d[0] / n, d[1] / n]
+        };
+        // Each contact's (f_n, f_t) in the renderer's convention: n̂ inward, t̂ = (−n_y, n_x).
+        let loads: Vec<[f64; 2]> = touching
+            .iter()
+            .zip([1.0, -1.0])
+            .map(|(p, sign)| {
+                let n = [(0.5 - p[0]) * 2.0, (0.5 - p[1]) * 2.0];
+                let force = [sign * f * chord[0], sign * f * chord[1]];
+                [
+                    force[0] * n[0] + force[1] * n[1],
+                    -force[0] * n[1] + force[1] * n[0],
+                ]
+            })
+            .collect();
+        let mut frame = squeezed(&[(Wall::Right, loads[0][0]), (Wall::Bottom, loads[1][0])]);
+        let w = frame.walls.as_mut().unwrap();
+        w.tangential = loads.iter().map(|l| l[1]).collect();
+        w.extra = ["cx", "cy"]
+            .iter()
+            .enumerate()
+            .map(|(axis, name)| Column {
+                name: name.to_string(),
+                values: touching.iter().map(|p| p[axis]).collect(),
+            })
+            .collect();
+        let walls = [Wall::Right, Wall::Bottom];
+        let (image, disk, facing, optics) = picture(&frame, &walls, f, 1.5);
+        let fit = fit_disk(&image, disk, 1.0, &facing, &optics, &[]).unwrap();
+        let placed = place_wall_contacts(&image, disk, 1.0, &[0, 1], &optics, fit);
+        assert!(placed.rms > RETRY_RMS, "{placed:?}");
+        let balanced = fit_balanced_family(
+            &image,
+            disk,
+            1.0,
+            &optics,
+            &facing,
+            &[None, None],
+            &[true, true],
+            placed,
+        );
+        assert!(balanced.rms < 0.02, "{balanced:?}");
+        for (k, want) in loads.iter().enumerate() {
+            let got = balanced.loads()[k];
+            assert!((got[0] - want[0]).abs() < 0.05 * f, "{k}: {balanced:?}");
+            assert!(
+                (got[1].abs() - want[1].abs()).abs() < 0.05 * f,
+                "{k}: {balanced:?}"
+            );
         }
     }
 }
