@@ -585,19 +585,19 @@ pub fn refit(
 
 /// The turns from the facing point at which [`fit_balanced_family`] tries each wall contact,
 /// degrees …
-const FAMILY_TURNS_DEG: [f64; 5] = [-30.0, -15.0, 0.0, 15.0, 30.0];
+const FAMILY_TURNS_DEG: [f64; 7] = [-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0];
 /// … the loads along the family it scans at each placement (the true minimum's basin is about
 /// ±5% of the loads wide along it) …
-const FAMILY_STEPS: usize = 64;
+const FAMILY_STEPS: usize = 48;
 /// … the largest |f_t| / f_n it admits (a Coulomb bound loose enough for any grain) …
 const FAMILY_MAX_FRICTION: f64 = 1.0;
 /// … the largest load per unknown contact, in fringes at the centre as a diametral pair …
 const FAMILY_MAX_FRINGES: f64 = 5.0;
-/// … the scan's best points it fits from …
+/// … the scan's best placements it refines …
 const FAMILY_KEPT: usize = 2;
-/// … and the steps by which the best fit's wall contacts are then turned while that improves it
-/// (within [`WALL_TURN_MAX_DEG`]), degrees.
-const FAMILY_REFINE_DEG: [f64; 2] = [7.5, 3.75];
+/// … by turning each wall contact by these steps while the scan's least misfit falls (within
+/// [`WALL_TURN_MAX_DEG`]), degrees, before fitting each.
+const FAMILY_REFINE_DEG: [f64; 2] = [5.0, 2.5];
 /// A balanced fit replaces a disk's fit only where its residual is below this fraction of the
 /// old one: among fits that stay poor, a slightly lower residual is no evidence of truer loads.
 const FAMILY_GAIN: f64 = 0.8;
@@ -638,14 +638,23 @@ pub fn fit_balanced_family(
         }
         at
     };
-    let fitted = |turns: Vec<f64>, start: Vec<f64>| -> Option<(DiskFit, Vec<f64>)> {
-        let at = placed(&turns);
+    // The least misfit along the family with the unknowns at `turns`, and its parameters.
+    let scan = |turns: &[f64]| -> Option<(f64, Vec<f64>)> {
+        let at = placed(turns);
+        let family = BalancedFamily::of(&at, [x, y], known, &unknown)?;
+        let (t0, t1) = family.range(FAMILY_MAX_FRICTION, FAMILY_MAX_FRINGES * one_fringe)?;
         let model = Model::new(image, (x, y, radius), margin, &at, optics, 0.0)?;
-        let (p, cost) = minimise(&model, start);
-        let rms = (cost / model.targets.len() as f64).sqrt();
-        Some((DiskFit::at_contacts(&p, rms, &at), turns))
+        let steps = if family.is_line() { FAMILY_STEPS } else { 1 };
+        (0..steps)
+            .map(|step| {
+                let t = t0 + (t1 - t0) * (step as f64 + 0.5) / steps as f64;
+                let mut p = family.loads(t);
+                p.push(previous.gain);
+                (model.misfit(&p), p)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
     };
-    // Every combination of the unknowns' turns.
+    // Every combination of the unknowns' turns, scanned.
     let mut combinations: Vec<Vec<f64>> = vec![Vec::new()];
     for &c in &unknown {
         let turns: &[f64] = if turnable[c] {
@@ -664,74 +673,48 @@ pub fn fit_balanced_family(
             })
             .collect();
     }
-    // The scan's best (misfit, turns, parameters), least first.
-    let mut kept: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
-    for turns in combinations {
-        let at = placed(&turns);
-        let Some(family) = BalancedFamily::of(&at, [x, y], known, &unknown) else {
-            continue;
-        };
-        let Some((t0, t1)) = family.range(FAMILY_MAX_FRICTION, FAMILY_MAX_FRINGES * one_fringe)
-        else {
-            continue;
-        };
-        let Some(model) = Model::new(image, (x, y, radius), margin, &at, optics, 0.0) else {
-            continue;
-        };
-        let steps = if family.is_line() { FAMILY_STEPS } else { 1 };
-        for step in 0..steps {
-            let t = t0 + (t1 - t0) * (step as f64 + 0.5) / steps as f64;
-            let mut p = family.loads(t);
-            p.push(previous.gain);
-            let cost = model.misfit(&p);
-            if kept.len() < FAMILY_KEPT || cost < kept[kept.len() - 1].0 {
-                kept.push((cost, turns.clone(), p));
-                kept.sort_by(|a, b| a.0.total_cmp(&b.0));
-                kept.truncate(FAMILY_KEPT);
-            }
-        }
-    }
-    let Some(mut best) = kept
+    let mut scanned: Vec<(f64, Vec<f64>, Vec<f64>)> = combinations
         .into_iter()
-        .filter_map(|(_, turns, p)| fitted(turns, p))
-        .min_by(|a, b| a.0.rms.total_cmp(&b.0.rms))
-    else {
-        return previous;
-    };
-    // A pattern search on the placements, from the best fit's loads.
-    for step in FAMILY_REFINE_DEG {
-        for _ in 0..WALL_REFINE_SWEEPS {
-            let before = best.0.rms;
-            for (slot, &c) in unknown.iter().enumerate() {
-                if !turnable[c] {
-                    continue;
-                }
-                for sign in [-1.0, 1.0] {
-                    let mut turns = best.1.clone();
-                    turns[slot] =
-                        (turns[slot] + sign * step).clamp(-WALL_TURN_MAX_DEG, WALL_TURN_MAX_DEG);
-                    let mut start: Vec<f64> = best
-                        .0
-                        .normal
-                        .iter()
-                        .zip(&best.0.tangential)
-                        .flat_map(|(n, t)| [*n, *t])
-                        .collect();
-                    start.push(best.0.gain);
-                    if let Some(f) = fitted(turns, start).filter(|f| f.0.rms < best.0.rms) {
-                        best = f;
+        .filter_map(|turns| scan(&turns).map(|(cost, p)| (cost, turns, p)))
+        .collect();
+    scanned.sort_by(|a, b| a.0.total_cmp(&b.0));
+    scanned.truncate(FAMILY_KEPT);
+    // Each kept placement refined by a pattern search on the scan's misfit (the basin is a few
+    // degrees wide in each turn), then fitted from its best loads.
+    let best = scanned
+        .into_iter()
+        .filter_map(|mut best| {
+            for step in FAMILY_REFINE_DEG {
+                for _ in 0..WALL_REFINE_SWEEPS {
+                    let before = best.0;
+                    for (slot, &c) in unknown.iter().enumerate() {
+                        if !turnable[c] {
+                            continue;
+                        }
+                        for sign in [-1.0, 1.0] {
+                            let mut turns = best.1.clone();
+                            turns[slot] = (turns[slot] + sign * step)
+                                .clamp(-WALL_TURN_MAX_DEG, WALL_TURN_MAX_DEG);
+                            if let Some((cost, p)) = scan(&turns).filter(|s| s.0 < best.0) {
+                                best = (cost, turns, p);
+                            }
+                        }
+                    }
+                    if best.0 >= before {
+                        break;
                     }
                 }
             }
-            if best.0.rms >= before {
-                break;
-            }
-        }
-    }
-    if best.0.rms < FAMILY_GAIN * previous.rms {
-        best.0
-    } else {
-        previous
+            let at = placed(&best.1);
+            let model = Model::new(image, (x, y, radius), margin, &at, optics, 0.0)?;
+            let (p, cost) = minimise(&model, best.2);
+            let rms = (cost / model.targets.len() as f64).sqrt();
+            Some(DiskFit::at_contacts(&p, rms, &at))
+        })
+        .min_by(|a, b| a.rms.total_cmp(&b.rms));
+    match best {
+        Some(f) if f.rms < FAMILY_GAIN * previous.rms => f,
+        _ => previous,
     }
 }
 
