@@ -655,24 +655,18 @@ pub fn fit_balanced_family(
             .min_by(|a, b| a.0.total_cmp(&b.0))
     };
     // Every combination of the unknowns' turns, scanned.
-    let mut combinations: Vec<Vec<f64>> = vec![Vec::new()];
-    for &c in &unknown {
-        let turns: &[f64] = if turnable[c] {
-            &FAMILY_TURNS_DEG
-        } else {
-            &[0.0]
-        };
-        combinations = combinations
-            .into_iter()
-            .flat_map(|head| {
-                turns.iter().map(move |&t| {
-                    let mut next = head.clone();
-                    next.push(t);
-                    next
-                })
+    let combinations = combinations_of(
+        &unknown
+            .iter()
+            .map(|&c| {
+                if turnable[c] {
+                    FAMILY_TURNS_DEG.to_vec()
+                } else {
+                    vec![0.0]
+                }
             })
-            .collect();
-    }
+            .collect::<Vec<_>>(),
+    );
     let mut scanned: Vec<(f64, Vec<f64>, Vec<f64>)> = combinations
         .into_iter()
         .filter_map(|turns| scan(&turns).map(|(cost, p)| (cost, turns, p)))
@@ -680,24 +674,40 @@ pub fn fit_balanced_family(
     scanned.sort_by(|a, b| a.0.total_cmp(&b.0));
     scanned.truncate(FAMILY_KEPT);
     // Each kept placement refined by a pattern search on the scan's misfit (the basin is a few
-    // degrees wide in each turn), then fitted from its best loads.
+    // degrees wide in each turn, and narrow across them: diagonal moves too), then fitted from
+    // its best loads.
+    let moves: Vec<Vec<f64>> = combinations_of(
+        &unknown
+            .iter()
+            .map(|&c| {
+                if turnable[c] {
+                    vec![-1.0, 0.0, 1.0]
+                } else {
+                    vec![0.0]
+                }
+            })
+            .collect::<Vec<_>>(),
+    )
+    .into_iter()
+    .filter(|m| m.iter().any(|&d| d != 0.0))
+    .collect();
     let best = scanned
         .into_iter()
         .filter_map(|mut best| {
             for step in FAMILY_REFINE_DEG {
                 for _ in 0..WALL_REFINE_SWEEPS {
                     let before = best.0;
-                    for (slot, &c) in unknown.iter().enumerate() {
-                        if !turnable[c] {
-                            continue;
-                        }
-                        for sign in [-1.0, 1.0] {
-                            let mut turns = best.1.clone();
-                            turns[slot] = (turns[slot] + sign * step)
-                                .clamp(-WALL_TURN_MAX_DEG, WALL_TURN_MAX_DEG);
-                            if let Some((cost, p)) = scan(&turns).filter(|s| s.0 < best.0) {
-                                best = (cost, turns, p);
-                            }
+                    for m in &moves {
+                        let turns: Vec<f64> = best
+                            .1
+                            .iter()
+                            .zip(m)
+                            .map(|(t, d)| {
+                                (t + d * step).clamp(-WALL_TURN_MAX_DEG, WALL_TURN_MAX_DEG)
+                            })
+                            .collect();
+                        if let Some((cost, p)) = scan(&turns).filter(|s| s.0 < best.0) {
+                            best = (cost, turns, p);
                         }
                     }
                     if best.0 >= before {
@@ -716,6 +726,22 @@ pub fn fit_balanced_family(
         Some(f) if f.rms < FAMILY_GAIN * previous.rms => f,
         _ => previous,
     }
+}
+
+/// Every choice of one value from each of `options`, in order.
+fn combinations_of(options: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    options.iter().fold(vec![Vec::new()], |heads, values| {
+        heads
+            .iter()
+            .flat_map(|head| {
+                values.iter().map(move |&v| {
+                    let mut next = head.clone();
+                    next.push(v);
+                    next
+                })
+            })
+            .collect()
+    })
 }
 
 /// The loads that balance a disk with one or two unknown contacts: every contact's
