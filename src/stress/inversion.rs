@@ -511,7 +511,7 @@ fn scanned_scales(model: &Model, start: &dyn Fn(f64) -> Vec<f64>) -> Vec<f64> {
     let scan: Vec<(f64, f64)> = (0..=steps)
         .map(|k| {
             let scale = SCAN_RANGE.0 * SCAN_STEP.powi(k);
-            (scale, model.evaluate(&start(scale)).0.norm_squared())
+            (scale, model.misfit(&start(scale)))
         })
         .collect();
     let mut dips: Vec<(f64, f64)> = (0..scan.len())
@@ -547,6 +547,11 @@ fn balancing(points: &[[f64; 2]], centre: [f64; 2], shape: &[f64]) -> Vec<f64> {
     f.iter().map(|v| v.max(0.0)).collect()
 }
 
+/// The least relative fall of the residual for which a refit replaces the fit: a refit from
+/// the same minimum's neighbourhood lands on it again within rounding, and taking that as a
+/// change would set off another round of its neighbours' refits.
+const REFIT_GAIN: f64 = 1e-6;
+
 /// Fits the disk again from each of `starts` (one (f_n, f_t) per contact point), directly and
 /// through the smoothed picture first, at the rim points of `previous`, and keeps `previous`
 /// unless a new fit is better: where none of a disk's own starts found the right minimum, its
@@ -576,7 +581,7 @@ pub fn refit(
         .flatten()
         .min_by(|a, b| a.1.total_cmp(&b.1));
     match best.map(|(p, cost)| (p, (cost / model.targets.len() as f64).sqrt())) {
-        Some((p, rms)) if rms < previous.rms => {
+        Some((p, rms)) if rms < (1.0 - REFIT_GAIN) * previous.rms => {
             DiskFit::new(&p, rms, previous.points.clone(), previous.contact.clone())
         }
         _ => previous,

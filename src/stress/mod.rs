@@ -198,22 +198,41 @@ fn fit_all(
             ))
         })
         .collect();
-    let neighbour_passes = |mut fits: Vec<Option<DiskFit>>| {
+    // A pass refits only the disks whose own fit or a neighbour's changed in the pass before
+    // (at first, all): the others' starts are the same as then, and so would be their refits.
+    let mut neighbours = vec![Vec::new(); layout.disks.len()];
+    for &[i, j] in &layout.pairs {
+        neighbours[i].push(j);
+        neighbours[j].push(i);
+    }
+    let near = |changed: &[bool]| -> Vec<bool> {
+        (0..changed.len())
+            .map(|k| changed[k] || neighbours[k].iter().any(|&n| changed[n]))
+            .collect()
+    };
+    let differ = |a: &[Option<DiskFit>], b: &[Option<DiskFit>]| -> Vec<bool> {
+        a.iter().zip(b).map(|(x, y)| x != y).collect()
+    };
+    let neighbour_passes = |mut fits: Vec<Option<DiskFit>>, mut stale: Vec<bool>| {
         for _ in 0..NEIGHBOUR_PASSES {
-            let refitted = refit_from_neighbours(stress, layout, points, margin_px, optics, &fits);
-            if refitted == fits {
+            let refitted =
+                refit_from_neighbours(stress, layout, points, margin_px, optics, &fits, &stale);
+            let changed = differ(&refitted, &fits);
+            if !changed.contains(&true) {
                 break;
             }
+            stale = near(&changed);
             fits = refitted;
         }
         fits
     };
-    let fits = neighbour_passes(fits);
+    let fits = neighbour_passes(fits, vec![true; layout.disks.len()]);
     let balanced = fit_balanced_families(stress, layout, points, margin_px, optics, &fits);
-    if balanced == fits {
+    let changed = differ(&balanced, &fits);
+    if !changed.contains(&true) {
         return fits;
     }
-    neighbour_passes(balanced)
+    neighbour_passes(balanced, near(&changed))
 }
 
 /// Refits every poorly fitted disk with one or two contacts its well-fitted neighbours do not
@@ -308,7 +327,7 @@ fn fits_well(fit: &DiskFit) -> bool {
     fit.rms <= inversion::RETRY_RMS
 }
 
-/// Refits every disk whose fit stayed poor from three starts its neighbours give: each contact
+/// Refits every `stale` disk whose fit stayed poor from three starts its neighbours give: each contact
 /// it shares with a fitted disk at that disk's (f_n, f_t) of it (Newton's third law), its wall
 /// contacts at its own; the well-fitted neighbours' values with the rest [`balanced`]; and every
 /// fitted neighbour's values with the rest (its wall contacts, where a poorly fitted neighbour
@@ -320,6 +339,7 @@ fn refit_from_neighbours(
     margin_px: f64,
     optics: &Optics,
     fits: &[Option<DiskFit>],
+    stale: &[bool],
 ) -> Vec<Option<DiskFit>> {
     let NeighbourLoads {
         own,
@@ -331,11 +351,11 @@ fn refit_from_neighbours(
         .zip(&layout.disks)
         .zip(points)
         .zip(shared.into_par_iter().zip(&from_good).zip(&from_fitted))
-        .zip(&own)
+        .zip(own.par_iter().zip(stale))
         .map(
-            |((((fit, &[x, y, r]), points), ((shared, from_good), from_fitted)), own)| {
+            |((((fit, &[x, y, r]), points), ((shared, from_good), from_fitted)), (own, &stale))| {
                 let fit = fit.clone()?;
-                if fits_well(&fit) {
+                if fits_well(&fit) || !stale {
                     return Some(fit);
                 }
                 let starts = [
