@@ -693,8 +693,8 @@ fn each_bad_picture_is_reported_and_the_rest_of_the_batch_is_processed() {
 
 /// What the analysis sees, image route against truth on one small seeded ensemble per look
 /// (L = 6, 8, two realizations each, 30 px per diameter, one fringe at the mean force): every
-/// disk found; with the fitted forces f_p within 0.12 and S_max within 30% of the truth at each
-/// size, closer in f_p than G² alone, each frame's mean force within 15% of its truth's (with
+/// disk found; with the fitted forces f_p within 0.05 and S_max within 15% of the truth at each
+/// size (0.11 and 8% monodisperse before the disks on the walls were fitted from their balance), closer in f_p than G² alone, each frame's mean force within 15% of its truth's (with
 /// the pinched corners and without); and one colour picture (disks in red, fringes in green)
 /// giving exactly what the two grey pictures give. The targets (f_p 0.03, S_max 10%, φ
 /// 0.05, D_f 0.03) need 40 px/d and larger ensembles: `photonet validate --ensemble`.
@@ -745,12 +745,12 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
         }
         let fitted = &m.all.fitted_agreement;
         assert!(
-            fitted.f_p <= 0.12,
+            fitted.f_p <= 0.05,
             "q = {q}: fitted f_p off by {}",
             fitted.f_p
         );
         assert!(
-            fitted.s_max <= 0.30,
+            fitted.s_max <= 0.15,
             "q = {q}: fitted S_max off by {}",
             fitted.s_max
         );
