@@ -1066,6 +1066,19 @@ mod tests {
         frame
     }
 
+    /// Puts the frame's wall contacts at the rim points `touching` (the `cx`, `cy` columns the
+    /// renderer draws each wall load at), one per wall contact.
+    fn touching_at(frame: &mut Frame, touching: &[[f64; 2]]) {
+        frame.walls.as_mut().unwrap().extra = ["cx", "cy"]
+            .iter()
+            .enumerate()
+            .map(|(axis, name)| Column {
+                name: name.to_string(),
+                values: touching.iter().map(|p| p[axis]).collect(),
+            })
+            .collect();
+    }
+
     /// The disk pressed by `loads` rendered without noise, a diametral pair of `f` showing
     /// `fringes`: the picture, the disk (x, y, R) and its contact points, one per load (the
     /// frame's top wall is the picture's y0 side).
@@ -1199,14 +1212,7 @@ mod tests {
             [0.5 + 0.5 * a.cos(), 0.5 + 0.5 * a.sin()]
         };
         let touching = [at(-turn), at(turn), [0.5, 1.0]];
-        frame.walls.as_mut().unwrap().extra = ["cx", "cy"]
-            .iter()
-            .enumerate()
-            .map(|(axis, name)| Column {
-                name: name.to_string(),
-                values: touching.iter().map(|p| p[axis]).collect(),
-            })
-            .collect();
+        touching_at(&mut frame, &touching);
         let (image, disk, facing, optics) = picture(&frame, &[Wall::Bottom, Wall::Top], f, 1.0);
         let fit = fit_disk(&image, disk, 1.0, &facing, &optics, &[]).unwrap();
         assert!(fit.rms > RETRY_RMS, "{fit:?}");
@@ -1247,14 +1253,7 @@ mod tests {
         let (f_l, f_t) = (f_b * nx, -f_b * ny);
         let mut frame = squeezed(&[(Wall::Bottom, f_b), (Wall::Left, f_l), (Wall::Top, f_t)]);
         let touching = [[0.5 + 0.5 * nx, 0.5 + 0.5 * ny], [0.0, 0.5], [0.5, 1.0]];
-        frame.walls.as_mut().unwrap().extra = ["cx", "cy"]
-            .iter()
-            .enumerate()
-            .map(|(axis, name)| Column {
-                name: name.to_string(),
-                values: touching.iter().map(|p| p[axis]).collect(),
-            })
-            .collect();
+        touching_at(&mut frame, &touching);
         let walls = [Wall::Bottom, Wall::Left, Wall::Top];
         let (image, disk, facing, optics) = picture(&frame, &walls, f, 1.5);
         let fit = fit_disk(&image, disk, 1.0, &facing, &optics, &[]).unwrap();
@@ -1358,16 +1357,8 @@ mod tests {
             })
             .collect();
         let mut frame = squeezed(&[(Wall::Right, loads[0][0]), (Wall::Bottom, loads[1][0])]);
-        let w = frame.walls.as_mut().unwrap();
-        w.tangential = loads.iter().map(|l| l[1]).collect();
-        w.extra = ["cx", "cy"]
-            .iter()
-            .enumerate()
-            .map(|(axis, name)| Column {
-                name: name.to_string(),
-                values: touching.iter().map(|p| p[axis]).collect(),
-            })
-            .collect();
+        frame.walls.as_mut().unwrap().tangential = loads.iter().map(|l| l[1]).collect();
+        touching_at(&mut frame, &touching);
         let walls = [Wall::Right, Wall::Bottom];
         let (image, disk, facing, optics) = picture(&frame, &walls, f, 1.5);
         let fit = fit_disk(&image, disk, 1.0, &facing, &optics, &[]).unwrap();

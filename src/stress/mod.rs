@@ -227,7 +227,7 @@ fn fit_all(
         fits
     };
     let fits = neighbour_passes(fits, vec![true; layout.disks.len()]);
-    let balanced = fit_balanced_families(stress, layout, points, margin_px, optics, &fits);
+    let balanced = fit_balanced_families(stress, layout, points, &walls, margin_px, optics, &fits);
     let changed = differ(&balanced, &fits);
     if !changed.contains(&true) {
         return fits;
@@ -238,28 +238,27 @@ fn fit_all(
 /// Refits every poorly fitted disk with one or two contacts its well-fitted neighbours do not
 /// give (its wall contacts, and pairs with poorly fitted disks) among the loads that balance it
 /// ([`inversion::fit_balanced_family`]).
+/// `walls[k]` lists disk k's wall contacts (their indices among its contact points).
 fn fit_balanced_families(
     stress: &GreyImage,
     layout: &ContactLayout,
     points: &[Vec<[f64; 2]>],
+    walls: &[Vec<usize>],
     margin_px: f64,
     optics: &Optics,
     fits: &[Option<DiskFit>],
 ) -> Vec<Option<DiskFit>> {
     let known = NeighbourLoads::of(layout, fits).from_good;
-    let mut on_wall: Vec<Vec<bool>> = points.iter().map(|p| vec![false; p.len()]).collect();
-    for (&(k, _), &slot) in layout.walls.iter().zip(&layout.slots().1) {
-        on_wall[k][slot] = true;
-    }
     fits.par_iter()
         .zip(&layout.disks)
         .zip(points)
-        .zip(known.par_iter().zip(&on_wall))
-        .map(|(((fit, &[x, y, r]), points), (known, on_wall))| {
+        .zip(known.par_iter().zip(walls))
+        .map(|(((fit, &[x, y, r]), points), (known, walls))| {
             let fit = fit.clone()?;
             if fits_well(&fit) {
                 return Some(fit);
             }
+            let on_wall: Vec<bool> = (0..points.len()).map(|c| walls.contains(&c)).collect();
             Some(inversion::fit_balanced_family(
                 stress,
                 (x, y, r),
@@ -267,7 +266,7 @@ fn fit_balanced_families(
                 optics,
                 points,
                 known,
-                on_wall,
+                &on_wall,
                 fit,
             ))
         })

@@ -6,7 +6,10 @@
 //! contact network (each true disk takes the force fitted to the disk detected on it), which
 //! separates what the forces change from what the detected contacts and walls change.
 
-use super::{camera, match_disks, packing, quantize, settings, Case, ValidationError};
+use super::{
+    camera, match_disks, packing, quantize, settings, write_failed, write_pictures, Case,
+    ValidationError,
+};
 use crate::analysis::network::Network;
 use crate::analysis::{self, corners, AnalysisOptions, Report, SizeGroup};
 use crate::frame::Frame;
@@ -320,21 +323,10 @@ fn write_packing(
     fitted: &Frame,
     g2: &Frame,
 ) -> Result<(), ValidationError> {
-    let failed = |path: &Path, message: String| ValidationError::Write {
-        path: path.to_path_buf(),
-        message,
-    };
-    std::fs::create_dir_all(dir).map_err(|e| failed(dir, e.to_string()))?;
-    for (name, image) in [("bright.png", bright), ("polar.png", polar)] {
-        let path = dir.join(name);
-        image
-            .to_luma8()
-            .save(&path)
-            .map_err(|e| failed(&path, e.to_string()))?;
-    }
+    write_pictures(dir, bright, polar)?;
     let path = dir.join("optics.json");
-    let json = serde_json::to_string_pretty(optics).map_err(|e| failed(&path, e.to_string()))?;
-    std::fs::write(&path, json + "\n").map_err(|e| failed(&path, e.to_string()))?;
+    let json = serde_json::to_string_pretty(optics).map_err(|e| write_failed(&path, e))?;
+    std::fs::write(&path, json + "\n").map_err(|e| write_failed(&path, e))?;
     truth.write(&dir.join("truth"))?;
     fitted.write(&dir.join("fitted"))?;
     g2.write(&dir.join("g2"))?;

@@ -284,18 +284,7 @@ pub struct Trial {
 impl Trial {
     /// Writes bright.png, polar.png, overlay.png, truth/ and detected/ into `dir`.
     pub fn write(&self, dir: &Path) -> Result<(), ValidationError> {
-        let failed = |path: &Path, message: String| ValidationError::Write {
-            path: path.to_path_buf(),
-            message,
-        };
-        std::fs::create_dir_all(dir).map_err(|e| failed(dir, e.to_string()))?;
-        for (name, image) in [("bright.png", &self.bright), ("polar.png", &self.polar)] {
-            let path = dir.join(name);
-            image
-                .to_luma8()
-                .save(&path)
-                .map_err(|e| failed(&path, e.to_string()))?;
-        }
+        write_pictures(dir, &self.bright, &self.polar)?;
         let path = dir.join("overlay.png");
         crate::detect::overlay::draw(
             &self.bright,
@@ -304,11 +293,36 @@ impl Trial {
             &self.analysed.frame.meta.domain,
         )
         .save(&path)
-        .map_err(|e| failed(&path, e.to_string()))?;
+        .map_err(|e| write_failed(&path, e))?;
         self.truth.write(&dir.join("truth"))?;
         self.analysed.frame.write(&dir.join("detected"))?;
         Ok(())
     }
+}
+
+/// The error of a file that could not be written.
+fn write_failed(path: &Path, error: impl std::fmt::Display) -> ValidationError {
+    ValidationError::Write {
+        path: path.to_path_buf(),
+        message: error.to_string(),
+    }
+}
+
+/// Creates `dir` and writes the two pictures there as bright.png and polar.png (8 bits).
+fn write_pictures(
+    dir: &Path,
+    bright: &GreyImage,
+    polar: &GreyImage,
+) -> Result<(), ValidationError> {
+    std::fs::create_dir_all(dir).map_err(|e| write_failed(dir, e))?;
+    for (name, image) in [("bright.png", bright), ("polar.png", polar)] {
+        let path = dir.join(name);
+        image
+            .to_luma8()
+            .save(&path)
+            .map_err(|e| write_failed(&path, e))?;
+    }
+    Ok(())
 }
 
 /// Renders `frame` and runs the pipeline on its bright-field and polarized images.
