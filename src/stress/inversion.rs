@@ -243,6 +243,31 @@ impl<'a> Model<'a> {
         self.blurred(p, false).0.norm_squared()
     }
 
+    /// The least sum of squared residuals over the gain at the loads of `p` (its own gain
+    /// unused), and that gain: the model is linear in g, I = g m, so the best g is
+    /// Σ m I / Σ m², held within [`GAIN_RANGE`]. A scan run at a poor fit's gain (which a false
+    /// minimum pulls to the range's edge) misjudges every load it tries.
+    fn misfit_at_best_gain(&self, p: &[f64]) -> (f64, f64) {
+        let mut unit = p.to_vec();
+        if let Some(g) = unit.last_mut() {
+            *g = 1.0;
+        }
+        let residual = self.blurred(&unit, false).0;
+        let (mut mm, mut mo) = (0.0, 0.0);
+        for (r, &(_, observed)) in residual.iter().zip(&self.targets) {
+            let m = r + observed;
+            mm += m * m;
+            mo += m * observed;
+        }
+        let gain = if mm > 0.0 { mo / mm } else { 1.0 }.clamp(GAIN_RANGE[0], GAIN_RANGE[1]);
+        let cost = residual
+            .iter()
+            .zip(&self.targets)
+            .map(|(r, &(_, observed))| (gain * (r + observed) - observed).powi(2))
+            .sum();
+        (cost, gain)
+    }
+
     /// Residuals at the targets and, with `derivatives`, the Jacobian's rows (row-major).
     fn blurred(&self, p: &[f64], derivatives: bool) -> (DVector<f64>, Vec<f64>) {
         let o = self.optics;
@@ -592,12 +617,13 @@ pub fn refit(
 /// degrees …
 const FAMILY_TURNS_DEG: [f64; 7] = [-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0];
 /// … the loads along the family it scans at each placement (the true minimum's basin is about
-/// ±5% of the loads wide along it) …
-const FAMILY_STEPS: usize = 48;
+/// ±5% of the loads wide along it; a step of a tenth of a fringe) …
+const FAMILY_STEPS: usize = 115;
 /// … the largest |f_t| / f_n it admits (a Coulomb bound loose enough for any grain) …
 const FAMILY_MAX_FRICTION: f64 = 1.0;
-/// … the largest load per unknown contact, in fringes at the centre as a diametral pair …
-const FAMILY_MAX_FRINGES: f64 = 5.0;
+/// … the largest load per unknown contact, in fringes at the centre as a diametral pair (a
+/// disk pinched in a corner of the simulator's box carries about 9 at each wall) …
+const FAMILY_MAX_FRINGES: f64 = 12.0;
 /// … the scan's best placements it refines …
 const FAMILY_KEPT: usize = 2;
 /// … by turning each wall contact by these steps while the scan's least misfit falls (within
@@ -614,8 +640,8 @@ const FAMILY_GAIN: f64 = 0.8;
 /// free parameter. Each wall contact among them (`turnable`) is tried at each of
 /// [`FAMILY_TURNS_DEG`] from the point facing its wall, the family scanned at each placement
 /// ([`FAMILY_STEPS`] loads within the Coulomb bound [`FAMILY_MAX_FRICTION`] and
-/// [`FAMILY_MAX_FRINGES`]), the [`FAMILY_KEPT`] best fitted and the best one's placements
-/// refined. A disk pressed into a corner by two sliding wall contacts shows its fringes only
+/// [`FAMILY_MAX_FRINGES`], each at its best gain), the [`FAMILY_KEPT`] best placements refined
+/// and fitted. A disk pressed into a corner by two sliding wall contacts shows its fringes only
 /// near loads of the right shape *and* tangential forces of the right sign, which no start
 /// with f_t = 0 reaches; the balance gives both. `previous` is kept unless the new fit is
 /// better by [`FAMILY_GAIN`] (or the unknowns are not one or two).
@@ -654,8 +680,12 @@ pub fn fit_balanced_family(
             .map(|step| {
                 let t = t0 + (t1 - t0) * (step as f64 + 0.5) / steps as f64;
                 let mut p = family.loads(t);
-                p.push(previous.gain);
-                (model.misfit(&p), p)
+                p.push(1.0);
+                let (cost, gain) = model.misfit_at_best_gain(&p);
+                if let Some(g) = p.last_mut() {
+                    *g = gain;
+                }
+                (cost, p)
             })
             .min_by(|a, b| a.0.total_cmp(&b.0))
     };
@@ -1158,6 +1188,26 @@ mod tests {
     /// G² shares give the starts the shape that finds the loads (from uniform starts alone the
     /// fit ends at an RMS residual of 0.16).
     #[test]
+    fn the_misfit_at_the_best_gain_finds_the_pictures_gain() {
+        // Rendered at gain 1: at the true loads, whatever gain the parameters carry, the best
+        // gain is 1 and its misfit that of the exact model; off the loads, a poorer one.
+        let (f, g) = (1.0, 0.4);
+        let (image, disk, points, optics) = pressed(f, g);
+        let model = Model::new(&image, disk, 1.0, &points, &optics, 0.0).unwrap();
+        let truth = [f, 0.0, f, 0.0, g, 0.0, 1.0];
+        let exact = model.misfit(&truth);
+        let mut at_edge = truth;
+        at_edge[6] = GAIN_RANGE[0];
+        let (cost, gain) = model.misfit_at_best_gain(&at_edge);
+        assert!((gain - 1.0).abs() < 1e-3, "{gain}");
+        assert!(cost <= exact * 1.001 + 1e-12, "{cost} {exact}");
+        assert!(model.misfit(&at_edge) > 10.0 * cost.max(1e-9));
+        let mut off = truth;
+        off[4] = 2.0 * g;
+        assert!(model.misfit_at_best_gain(&off).0 > 10.0 * cost.max(1e-9));
+    }
+
+    #[test]
     fn shaped_starts_find_the_loads_of_a_force_chain() {
         let (f, g) = (1.0, 0.15);
         let loads = [
@@ -1326,6 +1376,20 @@ mod tests {
 
     #[test]
     fn a_disk_pressed_into_a_corner_by_two_sliding_contacts_is_fitted_among_its_balanced_loads() {
+        pressed_into_a_corner(1.5, None);
+    }
+
+    #[test]
+    fn a_disk_pinched_in_a_corner_under_many_fringes_is_fitted_from_a_poor_fits_gain() {
+        // Seven fringes, as the corner disks of the simulator's box carry, and a previous fit
+        // fallen into a false minimum at the gain range's edge.
+        pressed_into_a_corner(7.0, Some(GAIN_RANGE[0]));
+    }
+
+    /// A disk pressed into a corner by two sliding wall contacts, `fringes` at the centre for
+    /// its load, fitted among its balanced loads from the wall placement's fit (its gain
+    /// replaced by `gain` where given).
+    fn pressed_into_a_corner(fringes: f64, gain: Option<f64>) {
         // The right and bottom walls touch 15° off their normals, away from the corner, as
         // the simulator's rows of wall disks do; two contacts alone hold a disk only along the
         // chord between them, 30° off each normal: f_t = f_n tan 30°, a sliding contact.
@@ -1360,10 +1424,13 @@ mod tests {
         frame.walls.as_mut().unwrap().tangential = loads.iter().map(|l| l[1]).collect();
         touching_at(&mut frame, &touching);
         let walls = [Wall::Right, Wall::Bottom];
-        let (image, disk, facing, optics) = picture(&frame, &walls, f, 1.5);
+        let (image, disk, facing, optics) = picture(&frame, &walls, f, fringes);
         let fit = fit_disk(&image, disk, 1.0, &facing, &optics, &[]).unwrap();
-        let placed = place_wall_contacts(&image, disk, 1.0, &[0, 1], &optics, fit);
+        let mut placed = place_wall_contacts(&image, disk, 1.0, &[0, 1], &optics, fit);
         assert!(placed.rms > RETRY_RMS, "{placed:?}");
+        if let Some(gain) = gain {
+            placed.gain = gain;
+        }
         let balanced = fit_balanced_family(
             &image,
             disk,

@@ -166,8 +166,9 @@ const NEIGHBOUR_PASSES: usize = 8;
 
 /// Fits every disk's contact forces on `stress` (none for disks cut by the picture's edge),
 /// starting from loads shaped like its G² `shares` and from uniform loads, then refits the
-/// poorly fitted ones from their neighbours until no refit improves, at most
-/// [`NEIGHBOUR_PASSES`] times.
+/// poorly fitted ones from their neighbours until no refit improves (at most
+/// [`NEIGHBOUR_PASSES`] times), and among the loads that balance them, with their neighbours'
+/// refits after each round ([`FAMILY_ROUNDS`] at most).
 fn fit_all(
     stress: &GreyImage,
     layout: &ContactLayout,
@@ -226,19 +227,33 @@ fn fit_all(
         }
         fits
     };
-    let fits = neighbour_passes(fits, vec![true; layout.disks.len()]);
-    let balanced = fit_balanced_families(stress, layout, points, &walls, margin_px, optics, &fits);
-    let changed = differ(&balanced, &fits);
-    if !changed.contains(&true) {
-        return fits;
+    // Rounds of balanced families, each followed by neighbours' passes from what it changed: a
+    // family fitted well gives its neighbours known loads, and so a family of their own.
+    let mut fits = neighbour_passes(fits, vec![true; layout.disks.len()]);
+    let mut stale = vec![true; layout.disks.len()];
+    for _ in 0..FAMILY_ROUNDS {
+        let balanced = fit_balanced_families(
+            stress, layout, points, &walls, margin_px, optics, &fits, &stale,
+        );
+        let changed = differ(&balanced, &fits);
+        if !changed.contains(&true) {
+            break;
+        }
+        let refitted = neighbour_passes(balanced, near(&changed));
+        stale = near(&differ(&refitted, &fits));
+        fits = refitted;
     }
-    neighbour_passes(balanced, near(&changed))
+    fits
 }
 
-/// Refits every poorly fitted disk with one or two contacts its well-fitted neighbours do not
-/// give (its wall contacts, and pairs with poorly fitted disks) among the loads that balance it
-/// ([`inversion::fit_balanced_family`]).
+/// Rounds of [`fit_balanced_families`] at most.
+const FAMILY_ROUNDS: usize = 3;
+
+/// Refits every `stale` poorly fitted disk among the loads that balance it
+/// ([`inversion::fit_balanced_family`]), its contacts' loads known where its neighbours give
+/// them ([`known_loads`]), with its wall contacts and with each of them left out.
 /// `walls[k]` lists disk k's wall contacts (their indices among its contact points).
+#[allow(clippy::too_many_arguments)]
 fn fit_balanced_families(
     stress: &GreyImage,
     layout: &ContactLayout,
@@ -247,30 +262,69 @@ fn fit_balanced_families(
     margin_px: f64,
     optics: &Optics,
     fits: &[Option<DiskFit>],
+    stale: &[bool],
 ) -> Vec<Option<DiskFit>> {
-    let known = NeighbourLoads::of(layout, fits).from_good;
+    let given = NeighbourLoads::of(layout, fits);
     fits.par_iter()
         .zip(&layout.disks)
-        .zip(points)
-        .zip(known.par_iter().zip(walls))
-        .map(|(((fit, &[x, y, r]), points), (known, walls))| {
+        .zip(points.par_iter().zip(stale))
+        .zip(walls)
+        .enumerate()
+        .map(|(k, (((fit, &[x, y, r]), (points, &stale)), walls))| {
             let fit = fit.clone()?;
-            if fits_well(&fit) {
+            if fits_well(&fit) || !stale {
                 return Some(fit);
             }
             let on_wall: Vec<bool> = (0..points.len()).map(|c| walls.contains(&c)).collect();
-            Some(inversion::fit_balanced_family(
-                stress,
-                (x, y, r),
-                margin_px,
-                optics,
-                points,
-                known,
-                &on_wall,
-                fit,
-            ))
+            // The wall contacts as found, and each left out (known to carry nothing): a disk
+            // near the container's side is given a wall contact it may not have.
+            let fit =
+                std::iter::once(None)
+                    .chain(walls.iter().map(Some))
+                    .fold(fit, |fit, left_out| {
+                        let known = known_loads(&given, k, left_out.copied());
+                        inversion::fit_balanced_family(
+                            stress,
+                            (x, y, r),
+                            margin_px,
+                            optics,
+                            points,
+                            &known,
+                            &on_wall,
+                            fit,
+                        )
+                    });
+            Some(fit)
         })
         .collect()
+}
+
+/// The most unknown contacts [`inversion::fit_balanced_family`] solves.
+const FAMILY_UNKNOWNS: usize = 2;
+
+/// Disk k's contact loads as its neighbours give them (Newton's third law): the wall contact
+/// `left_out` at none, the well-fitted neighbours' values, and where more than [`FAMILY_UNKNOWNS`] contacts stay unknown, the
+/// poorly fitted neighbours' too, the best fitted first, until that many are left (its wall
+/// contacts are always unknown). A cluster of poorly fitted disks (a row pressed into a
+/// corner) leaves each more unknowns than a balance solves; the best fitted of them, often
+/// near its loads, fixes enough of them to start from.
+fn known_loads(given: &NeighbourLoads, k: usize, left_out: Option<usize>) -> Vec<Option<[f64; 2]>> {
+    let mut known = given.from_good[k].clone();
+    if let Some(w) = left_out {
+        known[w] = Some([0.0; 2]);
+    }
+    let mut poorly_given: Vec<usize> = (0..known.len())
+        .filter(|&c| known[c].is_none() && given.from_fitted[k][c].is_some())
+        .collect();
+    poorly_given.sort_by(|&a, &b| given.giver_rms[k][a].total_cmp(&given.giver_rms[k][b]));
+    let unknown = known.iter().filter(|v| v.is_none()).count();
+    for &c in poorly_given
+        .iter()
+        .take(unknown.saturating_sub(FAMILY_UNKNOWNS))
+    {
+        known[c] = given.from_fitted[k][c];
+    }
+    known
 }
 
 /// Each disk's contact loads as its own fit and its neighbours' fits give them.
@@ -283,6 +337,8 @@ struct NeighbourLoads {
     from_good: Vec<Vec<Option<[f64; 2]>>>,
     /// Per contact, the value any fitted neighbour gives it.
     from_fitted: Vec<Vec<Option<[f64; 2]>>>,
+    /// Per contact, the residual of the fitted neighbour that gives it (∞ where none does).
+    giver_rms: Vec<Vec<f64>>,
 }
 
 impl NeighbourLoads {
@@ -297,6 +353,10 @@ impl NeighbourLoads {
             shared.iter().map(|s| vec![None; s.len()]).collect()
         };
         let (mut from_good, mut from_fitted) = (unknown(), unknown());
+        let mut giver_rms: Vec<Vec<f64>> = shared
+            .iter()
+            .map(|s| vec![f64::INFINITY; s.len()])
+            .collect();
         for (&[i, j], &[a, b]) in layout.pairs.iter().zip(&layout.slots().0) {
             if let (Some(fi), Some(fj)) = (&fits[i], &fits[j]) {
                 let (of_j, of_i) = (own[j][b], own[i][a]);
@@ -304,6 +364,8 @@ impl NeighbourLoads {
                 shared[j][b] = of_i;
                 from_fitted[i][a] = Some(of_j);
                 from_fitted[j][b] = Some(of_i);
+                giver_rms[i][a] = fj.rms;
+                giver_rms[j][b] = fi.rms;
                 if fits_well(fj) {
                     from_good[i][a] = Some(of_j);
                 }
@@ -317,6 +379,7 @@ impl NeighbourLoads {
             shared,
             from_good,
             from_fitted,
+            giver_rms,
         }
     }
 }
@@ -345,6 +408,7 @@ fn refit_from_neighbours(
         shared,
         from_good,
         from_fitted,
+        ..
     } = NeighbourLoads::of(layout, fits);
     fits.par_iter()
         .zip(&layout.disks)
@@ -476,7 +540,7 @@ fn contact_loads(layout: &ContactLayout, fits: &[Option<DiskFit>]) -> ContactLoa
 
 #[cfg(test)]
 mod tests {
-    use super::balanced;
+    use super::{balanced, known_loads, NeighbourLoads};
 
     /// Points on the unit circle at these angles (degrees).
     fn rim(degrees: &[f64]) -> Vec<[f64; 2]> {
@@ -490,6 +554,36 @@ mod tests {
         a.iter()
             .zip(b)
             .all(|(x, y)| (x[0] - y[0]).abs() < 1e-9 && (x[1] - y[1]).abs() < 1e-9)
+    }
+
+    #[test]
+    fn a_disk_left_with_too_many_unknowns_takes_its_best_fitted_poor_neighbours_loads() {
+        // Contact 0 from a well-fitted neighbour, 1 and 2 from poorly fitted ones (RMS 0.2 and
+        // 0.06), 3 a wall: three unknowns, one too many; the better of the poor fits gives its.
+        let (good, poor_1, poor_2) = ([1.0, 0.1], [2.0, 0.2], [3.0, 0.3]);
+        let given = NeighbourLoads {
+            own: vec![vec![[0.0; 2]; 4]],
+            shared: vec![vec![[0.0; 2]; 4]],
+            from_good: vec![vec![Some(good), None, None, None]],
+            from_fitted: vec![vec![Some(good), Some(poor_1), Some(poor_2), None]],
+            giver_rms: vec![vec![0.01, 0.2, 0.06, f64::INFINITY]],
+        };
+        assert_eq!(
+            known_loads(&given, 0, None),
+            vec![Some(good), None, Some(poor_2), None]
+        );
+        // With the wall left out, two unknowns are left without the poor fits.
+        assert_eq!(
+            known_loads(&given, 0, Some(3)),
+            vec![Some(good), None, None, Some([0.0; 2])]
+        );
+        // With two unknowns already, the poor fits are left out.
+        let mut two = given;
+        two.from_good[0][1] = Some(poor_1);
+        assert_eq!(
+            known_loads(&two, 0, None),
+            vec![Some(good), Some(poor_1), None, None]
+        );
     }
 
     #[test]
