@@ -633,33 +633,52 @@ const FAMILY_REFINE_DEG: [f64; 2] = [5.0, 2.5];
 /// old one: among fits that stay poor, a slightly lower residual is no evidence of truer loads.
 const FAMILY_GAIN: f64 = 0.8;
 
-/// The fit of a disk one or two of whose contacts are unknown and the rest `known` ((f_n, f_t)
+/// A disk's rim points for [`fit_balanced_family`]: one per load.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RimPoints {
+    /// Where each touches, pixels (a wall contact's at the point facing its wall).
+    pub at: Vec<[f64; 2]>,
+    /// The contact (index in the disk's list) each belongs to: two points of one wall contact
+    /// belong to the same.
+    pub contact: Vec<usize>,
+    /// Its (f_n, f_t) where known.
+    pub known: Vec<Option<[f64; 2]>>,
+    /// Whether it may be turned along the rim (a wall contact's point).
+    pub turnable: Vec<bool>,
+}
+
+/// The fit of a disk one or two of whose rim points are unknown and the rest known ((f_n, f_t)
 /// from well-fitted neighbours, Newton's third law), among the loads that hold it in balance:
 /// the net force Σ_c (−f_n,c n̂_c + f_t,c t̂_c) = 0 and the torque R Σ_c f_t,c = 0 give one
-/// unknown contact's loads (in the least-squares sense) and leave two unknowns' four loads one
-/// free parameter. Each wall contact among them (`turnable`) is tried at each of
-/// [`FAMILY_TURNS_DEG`] from the point facing its wall, the family scanned at each placement
-/// ([`FAMILY_STEPS`] loads within the Coulomb bound [`FAMILY_MAX_FRICTION`] and
-/// [`FAMILY_MAX_FRINGES`], each at its best gain), the [`FAMILY_KEPT`] best placements refined
-/// and fitted. A disk pressed into a corner by two sliding wall contacts shows its fringes only
-/// near loads of the right shape *and* tangential forces of the right sign, which no start
-/// with f_t = 0 reaches; the balance gives both. `previous` is kept unless the new fit is
-/// better by [`FAMILY_GAIN`] (or the unknowns are not one or two).
-#[allow(clippy::too_many_arguments)]
+/// unknown point's loads (in the least-squares sense) and leave two unknowns' four loads one
+/// free parameter. Each turnable point among them is tried at each of [`FAMILY_TURNS_DEG`]
+/// from the point facing its wall (two points of one wall in order along the rim), the family
+/// scanned at each placement ([`FAMILY_STEPS`] loads within the Coulomb bound
+/// [`FAMILY_MAX_FRICTION`] and [`FAMILY_MAX_FRINGES`], each at its best gain), the
+/// [`FAMILY_KEPT`] best placements refined and fitted. A disk pressed into a corner by two
+/// sliding wall contacts shows its fringes only near loads of the right shape *and*
+/// tangential forces of the right sign, which no start with f_t = 0 reaches; the balance gives
+/// both. `previous` is kept unless the new fit is better by [`FAMILY_GAIN`] (or the unknowns
+/// are not one or two).
 pub fn fit_balanced_family(
     image: &GreyImage,
     (x, y, radius): (f64, f64, f64),
     margin: f64,
     optics: &Optics,
-    points: &[[f64; 2]],
-    known: &[Option<[f64; 2]>],
-    turnable: &[bool],
+    rim: &RimPoints,
     previous: DiskFit,
 ) -> DiskFit {
+    let (points, known, turnable) = (&rim.at, &rim.known, &rim.turnable);
     let unknown: Vec<usize> = (0..points.len()).filter(|&c| known[c].is_none()).collect();
     if !(1..=2).contains(&unknown.len()) {
         return previous;
     }
+    // The scans sample each pixel once: they rank placements and loads, which the fits then
+    // refine at the full supersampling, and cost a quarter as much.
+    let scanning = Optics {
+        supersample: 1,
+        ..*optics
+    };
     let one_fringe = PI * 2.0 * radius * optics.fringe_value / 8.0;
     let placed = |turns: &[f64]| {
         let mut at = points.to_vec();
@@ -674,7 +693,7 @@ pub fn fit_balanced_family(
         let at = placed(turns);
         let family = BalancedFamily::of(&at, [x, y], known, &unknown)?;
         let (t0, t1) = family.range(FAMILY_MAX_FRICTION, FAMILY_MAX_FRINGES * one_fringe)?;
-        let model = Model::new(image, (x, y, radius), margin, &at, optics, 0.0)?;
+        let model = Model::new(image, (x, y, radius), margin, &at, &scanning, 0.0)?;
         let steps = if family.is_line() { FAMILY_STEPS } else { 1 };
         (0..steps)
             .map(|step| {
@@ -702,8 +721,10 @@ pub fn fit_balanced_family(
             })
             .collect::<Vec<_>>(),
     );
+    let one_contact = unknown.len() == 2 && rim.contact[unknown[0]] == rim.contact[unknown[1]];
     let mut scanned: Vec<(f64, Vec<f64>, Vec<f64>)> = combinations
         .into_iter()
+        .filter(|turns| !one_contact || turns[0] < turns[1])
         .filter_map(|turns| scan(&turns).map(|(cost, p)| (cost, turns, p)))
         .collect();
     scanned.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -754,7 +775,7 @@ pub fn fit_balanced_family(
             let model = Model::new(image, (x, y, radius), margin, &at, optics, 0.0)?;
             let (p, cost) = minimise(&model, best.2);
             let rms = (cost / model.targets.len() as f64).sqrt();
-            Some(DiskFit::at_contacts(&p, rms, &at))
+            Some(DiskFit::new(&p, rms, at, rim.contact.clone()))
         })
         .min_by(|a, b| a.rms.total_cmp(&b.rms));
     match best {
@@ -1386,6 +1407,63 @@ mod tests {
         pressed_into_a_corner(7.0, Some(GAIN_RANGE[0]));
     }
 
+    #[test]
+    fn a_wall_touching_at_two_sliding_points_is_split_among_the_balanced_loads() {
+        // A disk in the dip between two wall disks: the bottom wall touches 35° and 20° either
+        // side of its normal, with tangential loads ∓τ (no net torque) that, with the top
+        // wall's known load f, hold the disk: F₁ + F₂ = (0, f) in the frame's axes. Its
+        // balanced loads at one point stay poor; split in two, they meet the truth.
+        let (f, tau) = (1.0, 0.2);
+        let angles = [(-125f64).to_radians(), (-70f64).to_radians()];
+        let inward = |a: f64| [-a.cos(), -a.sin()];
+        let tangent = |a: f64| [-a.sin(), a.cos()];
+        // fn₁ n₁ + fn₂ n₂ = (0, f) − τ (t₁ − t₂), n the inward normals: Cramer's rule.
+        let (n1, n2) = (inward(angles[0]), inward(angles[1]));
+        let (t1, t2) = (tangent(angles[0]), tangent(angles[1]));
+        let rhs = [-tau * (t1[0] - t2[0]), f - tau * (t1[1] - t2[1])];
+        let det = n1[0] * n2[1] - n1[1] * n2[0];
+        let fn1 = (rhs[0] * n2[1] - rhs[1] * n2[0]) / det;
+        let fn2 = (n1[0] * rhs[1] - n1[1] * rhs[0]) / det;
+        assert!(fn1 > 2.0 * tau && fn2 > 2.0 * tau, "{fn1} {fn2}");
+        let mut frame = squeezed(&[(Wall::Bottom, fn1), (Wall::Bottom, fn2), (Wall::Top, f)]);
+        // The frame's f_t is along −t̂.
+        frame.walls.as_mut().unwrap().tangential = vec![-tau, tau, 0.0];
+        let rim = |a: f64| [0.5 + 0.5 * a.cos(), 0.5 + 0.5 * a.sin()];
+        touching_at(&mut frame, &[rim(angles[0]), rim(angles[1]), [0.5, 1.0]]);
+        let (image, disk, facing, optics) = picture(&frame, &[Wall::Bottom, Wall::Top], f, 3.0);
+        let fit = fit_disk(&image, disk, 1.0, &facing, &optics, &[]).unwrap();
+        assert!(fit.rms > RETRY_RMS, "{fit:?}");
+        let one_point = RimPoints {
+            at: facing.clone(),
+            contact: vec![0, 1],
+            known: vec![None, Some([f, 0.0])],
+            turnable: vec![true, false],
+        };
+        let alone = fit_balanced_family(&image, disk, 1.0, &optics, &one_point, fit.clone());
+        assert!(alone.rms > RETRY_RMS, "{alone:?}");
+        let split = RimPoints {
+            at: vec![facing[0], facing[1], facing[0]],
+            contact: vec![0, 1, 0],
+            known: vec![None, Some([f, 0.0]), None],
+            turnable: vec![true, false, true],
+        };
+        let fitted = fit_balanced_family(&image, disk, 1.0, &optics, &split, fit);
+        assert!(fitted.rms < 0.02, "{fitted:?}");
+        let mut bottom: Vec<[f64; 2]> = [0, 2]
+            .iter()
+            .map(|&k| [fitted.normal[k], fitted.tangential[k].abs()])
+            .collect();
+        bottom.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        let mut want = [[fn1, tau], [fn2, tau]];
+        want.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        for (got, want) in bottom.iter().zip(want) {
+            assert!(
+                (got[0] - want[0]).abs() < 0.05 * f && (got[1] - want[1]).abs() < 0.05 * f,
+                "{fitted:?} against {want:?}"
+            );
+        }
+    }
+
     /// A disk pressed into a corner by two sliding wall contacts, `fringes` at the centre for
     /// its load, fitted among its balanced loads from the wall placement's fit (its gain
     /// replaced by `gain` where given).
@@ -1431,16 +1509,13 @@ mod tests {
         if let Some(gain) = gain {
             placed.gain = gain;
         }
-        let balanced = fit_balanced_family(
-            &image,
-            disk,
-            1.0,
-            &optics,
-            &facing,
-            &[None, None],
-            &[true, true],
-            placed,
-        );
+        let rim = RimPoints {
+            at: facing.clone(),
+            contact: vec![0, 1],
+            known: vec![None, None],
+            turnable: vec![true, true],
+        };
+        let balanced = fit_balanced_family(&image, disk, 1.0, &optics, &rim, placed);
         assert!(balanced.rms < 0.02, "{balanced:?}");
         for (k, want) in loads.iter().enumerate() {
             let got = balanced.loads()[k];

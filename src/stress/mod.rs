@@ -13,7 +13,7 @@ pub mod shares;
 use crate::layout::ContactLayout;
 use crate::picture::GreyImage;
 use calibration::Calibration;
-use inversion::{DiskFit, Optics};
+use inversion::{DiskFit, Optics, RimPoints};
 use rayon::prelude::*;
 use shares::Shares;
 
@@ -251,7 +251,7 @@ const FAMILY_ROUNDS: usize = 3;
 
 /// Refits every `stale` poorly fitted disk among the loads that balance it
 /// ([`inversion::fit_balanced_family`]), its contacts' loads known where its neighbours give
-/// them ([`known_loads`]), with its wall contacts and with each of them left out.
+/// them ([`known_loads`]), on each of its [`rim_variants`] until one fits well.
 /// `walls[k]` lists disk k's wall contacts (their indices among its contact points).
 #[allow(clippy::too_many_arguments)]
 fn fit_balanced_families(
@@ -275,40 +275,65 @@ fn fit_balanced_families(
             if fits_well(&fit) || !stale {
                 return Some(fit);
             }
-            let on_wall: Vec<bool> = (0..points.len()).map(|c| walls.contains(&c)).collect();
-            // The wall contacts as found, and each left out (known to carry nothing): a disk
-            // near the container's side is given a wall contact it may not have.
-            let fit =
-                std::iter::once(None)
-                    .chain(walls.iter().map(Some))
-                    .fold(fit, |fit, left_out| {
-                        let known = known_loads(&given, k, left_out.copied());
-                        inversion::fit_balanced_family(
-                            stress,
-                            (x, y, r),
-                            margin_px,
-                            optics,
-                            points,
-                            &known,
-                            &on_wall,
-                            fit,
-                        )
-                    });
+            let fit = rim_variants(&given, k, points, walls)
+                .iter()
+                .fold(fit, |fit, rim| {
+                    if fits_well(&fit) {
+                        return fit;
+                    }
+                    inversion::fit_balanced_family(stress, (x, y, r), margin_px, optics, rim, fit)
+                });
             Some(fit)
         })
         .collect()
+}
+
+/// Disk k's rim points for its balanced fits ([`known_loads`]): as found, with each wall
+/// contact left out (known to carry nothing: a disk near the container's side is given a wall
+/// contact it may not have), and with each wall contact touching at two points (a disk in the
+/// dip between two wall disks) where it is the one unknown.
+fn rim_variants(
+    given: &NeighbourLoads,
+    k: usize,
+    points: &[[f64; 2]],
+    walls: &[usize],
+) -> Vec<RimPoints> {
+    let rim = |known: Vec<Option<[f64; 2]>>| RimPoints {
+        at: points.to_vec(),
+        contact: (0..points.len()).collect(),
+        known,
+        turnable: (0..points.len()).map(|c| walls.contains(&c)).collect(),
+    };
+    let mut variants = vec![rim(known_loads(given, k, None, FAMILY_UNKNOWNS))];
+    for &w in walls {
+        variants.push(rim(known_loads(given, k, Some(w), FAMILY_UNKNOWNS)));
+        let mut split = rim(known_loads(given, k, None, 1));
+        if split.known[w].is_none() {
+            split.at.push(points[w]);
+            split.contact.push(w);
+            split.known.push(None);
+            split.turnable.push(true);
+            variants.push(split);
+        }
+    }
+    variants
 }
 
 /// The most unknown contacts [`inversion::fit_balanced_family`] solves.
 const FAMILY_UNKNOWNS: usize = 2;
 
 /// Disk k's contact loads as its neighbours give them (Newton's third law): the wall contact
-/// `left_out` at none, the well-fitted neighbours' values, and where more than [`FAMILY_UNKNOWNS`] contacts stay unknown, the
-/// poorly fitted neighbours' too, the best fitted first, until that many are left (its wall
-/// contacts are always unknown). A cluster of poorly fitted disks (a row pressed into a
-/// corner) leaves each more unknowns than a balance solves; the best fitted of them, often
-/// near its loads, fixes enough of them to start from.
-fn known_loads(given: &NeighbourLoads, k: usize, left_out: Option<usize>) -> Vec<Option<[f64; 2]>> {
+/// `left_out` at none, the well-fitted neighbours' values, and where more than `unknowns`
+/// contacts stay unknown, the poorly fitted neighbours' too, the best fitted first, until that
+/// many are left (its wall contacts are always unknown). A cluster of poorly fitted disks (a
+/// row pressed into a corner) leaves each more unknowns than a balance solves; the best fitted
+/// of them, often near its loads, fixes enough of them to start from.
+fn known_loads(
+    given: &NeighbourLoads,
+    k: usize,
+    left_out: Option<usize>,
+    unknowns: usize,
+) -> Vec<Option<[f64; 2]>> {
     let mut known = given.from_good[k].clone();
     if let Some(w) = left_out {
         known[w] = Some([0.0; 2]);
@@ -318,10 +343,7 @@ fn known_loads(given: &NeighbourLoads, k: usize, left_out: Option<usize>) -> Vec
         .collect();
     poorly_given.sort_by(|&a, &b| given.giver_rms[k][a].total_cmp(&given.giver_rms[k][b]));
     let unknown = known.iter().filter(|v| v.is_none()).count();
-    for &c in poorly_given
-        .iter()
-        .take(unknown.saturating_sub(FAMILY_UNKNOWNS))
-    {
+    for &c in poorly_given.iter().take(unknown.saturating_sub(unknowns)) {
         known[c] = given.from_fitted[k][c];
     }
     known
@@ -569,19 +591,19 @@ mod tests {
             giver_rms: vec![vec![0.01, 0.2, 0.06, f64::INFINITY]],
         };
         assert_eq!(
-            known_loads(&given, 0, None),
+            known_loads(&given, 0, None, 2),
             vec![Some(good), None, Some(poor_2), None]
         );
         // With the wall left out, two unknowns are left without the poor fits.
         assert_eq!(
-            known_loads(&given, 0, Some(3)),
+            known_loads(&given, 0, Some(3), 2),
             vec![Some(good), None, None, Some([0.0; 2])]
         );
         // With two unknowns already, the poor fits are left out.
         let mut two = given;
         two.from_good[0][1] = Some(poor_1);
         assert_eq!(
-            known_loads(&two, 0, None),
+            known_loads(&two, 0, None, 2),
             vec![Some(good), Some(poor_1), None, None]
         );
     }
