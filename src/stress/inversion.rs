@@ -629,6 +629,9 @@ const FAMILY_KEPT: usize = 2;
 /// … by turning each wall contact by these steps while the scan's least misfit falls (within
 /// [`WALL_TURN_MAX_DEG`]), degrees, before fitting each.
 const FAMILY_REFINE_DEG: [f64; 2] = [5.0, 2.5];
+/// A refining move scans the family only where the unknowns' total normal load is within this
+/// fraction of the best placement's: a turn of a few degrees moves the loads little.
+const FAMILY_REFINE_WINDOW: f64 = 0.25;
 /// A balanced fit replaces a disk's fit only where its residual is below this fraction of the
 /// old one: among fits that stay poor, a slightly lower residual is no evidence of truer loads.
 const FAMILY_GAIN: f64 = 0.8;
@@ -688,17 +691,27 @@ pub fn fit_balanced_family(
         }
         at
     };
-    // The least misfit along the family with the unknowns at `turns`, and its parameters.
-    let scan = |turns: &[f64]| -> Option<(f64, Vec<f64>)> {
+    // The unknowns' total normal load of parameters p.
+    let unknown_load = |p: &[f64]| unknown.iter().map(|&c| p[2 * c]).sum::<f64>();
+    // The least misfit along the family with the unknowns at `turns`, and its parameters;
+    // with `near`, only where the unknowns' total normal load is within FAMILY_REFINE_WINDOW
+    // of it.
+    let scan = |turns: &[f64], near: Option<f64>| -> Option<(f64, Vec<f64>)> {
         let at = placed(turns);
         let family = BalancedFamily::of(&at, [x, y], known, &unknown)?;
         let (t0, t1) = family.range(FAMILY_MAX_FRICTION, FAMILY_MAX_FRINGES * one_fringe)?;
         let model = Model::new(image, (x, y, radius), margin, &at, &scanning, 0.0)?;
         let steps = if family.is_line() { FAMILY_STEPS } else { 1 };
+        let within = |p: &[f64]| {
+            near.map_or(true, |n| {
+                (unknown_load(p) - n).abs() <= FAMILY_REFINE_WINDOW * n.max(f64::MIN_POSITIVE)
+            })
+        };
         (0..steps)
-            .map(|step| {
-                let t = t0 + (t1 - t0) * (step as f64 + 0.5) / steps as f64;
-                let mut p = family.loads(t);
+            .map(|step| t0 + (t1 - t0) * (step as f64 + 0.5) / steps as f64)
+            .map(|t| family.loads(t))
+            .filter(|p| steps == 1 || within(p))
+            .map(|mut p| {
                 p.push(1.0);
                 let (cost, gain) = model.misfit_at_best_gain(&p);
                 if let Some(g) = p.last_mut() {
@@ -725,7 +738,7 @@ pub fn fit_balanced_family(
     let mut scanned: Vec<(f64, Vec<f64>, Vec<f64>)> = combinations
         .into_iter()
         .filter(|turns| !one_contact || turns[0] < turns[1])
-        .filter_map(|turns| scan(&turns).map(|(cost, p)| (cost, turns, p)))
+        .filter_map(|turns| scan(&turns, None).map(|(cost, p)| (cost, turns, p)))
         .collect();
     scanned.sort_by(|a, b| a.0.total_cmp(&b.0));
     scanned.truncate(FAMILY_KEPT);
@@ -762,7 +775,8 @@ pub fn fit_balanced_family(
                                 (t + d * step).clamp(-WALL_TURN_MAX_DEG, WALL_TURN_MAX_DEG)
                             })
                             .collect();
-                        if let Some((cost, p)) = scan(&turns).filter(|s| s.0 < best.0) {
+                        let near = Some(unknown_load(&best.2));
+                        if let Some((cost, p)) = scan(&turns, near).filter(|s| s.0 < best.0) {
                             best = (cost, turns, p);
                         }
                     }
