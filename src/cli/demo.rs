@@ -30,7 +30,7 @@ pub struct DemoArgs {
     /// in particles (default 24,48,96,192); one system size each.
     #[arg(long, value_delimiter = ',')]
     pub sizes: Option<Vec<usize>>,
-    /// Realizations per size (default 5, or 40 with --lattice).
+    /// Realizations per size (default 4, or 40 with --lattice).
     #[arg(long)]
     pub realizations: Option<usize>,
     /// With --lattice: how particle forces are drawn: site (independent, a known percolation
@@ -60,7 +60,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let sizes = args.sizes.clone().unwrap_or(default_sizes);
     let realizations = args
         .realizations
-        .unwrap_or(if args.lattice { 40 } else { 5 });
+        .unwrap_or(if args.lattice { 40 } else { 4 });
     if sizes.iter().any(|&n| n < 4) || sizes.is_empty() {
         bail!("--sizes takes sides of at least 4, got {sizes:?}");
     }
