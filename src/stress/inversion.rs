@@ -617,7 +617,8 @@ pub fn refit(
 /// degrees …
 const FAMILY_TURNS_DEG: [f64; 7] = [-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0];
 /// … the loads along the family it scans at each placement (the true minimum's basin is about
-/// ±5% of the loads wide along it; a step of a tenth of a fringe) …
+/// ±5% of the loads wide along it; a tenth of a fringe per step where the range spans
+/// [`FAMILY_MAX_FRINGES`]) …
 const FAMILY_STEPS: usize = 115;
 /// … the largest |f_t| / f_n it admits (a Coulomb bound loose enough for any grain) …
 const FAMILY_MAX_FRICTION: f64 = 1.0;
@@ -632,6 +633,9 @@ const FAMILY_REFINE_DEG: [f64; 2] = [5.0, 2.5];
 /// A refining move scans the family only where the unknowns' total normal load is within this
 /// fraction of the best placement's: a turn of a few degrees moves the loads little.
 const FAMILY_REFINE_WINDOW: f64 = 0.25;
+/// The most unknown rim points [`fit_balanced_family`] solves: the balance's three equations
+/// leave two points' four loads one free parameter.
+pub const FAMILY_UNKNOWNS: usize = 2;
 /// A balanced fit replaces a disk's fit only where its residual is below this fraction of the
 /// old one: among fits that stay poor, a slightly lower residual is no evidence of truer loads.
 const FAMILY_GAIN: f64 = 0.8;
@@ -673,11 +677,11 @@ pub fn fit_balanced_family(
 ) -> DiskFit {
     let (points, known, turnable) = (&rim.at, &rim.known, &rim.turnable);
     let unknown: Vec<usize> = (0..points.len()).filter(|&c| known[c].is_none()).collect();
-    if !(1..=2).contains(&unknown.len()) {
+    if !(1..=FAMILY_UNKNOWNS).contains(&unknown.len()) {
         return previous;
     }
-    // The scans sample each pixel once: they rank placements and loads, which the fits then
-    // refine at the full supersampling, and cost a quarter as much.
+    // The scans sample each pixel once, a quarter of the sample points: they rank placements
+    // and loads, which the fits then refine at the full supersampling.
     let scanning = Optics {
         supersample: 1,
         ..*optics
@@ -1219,9 +1223,6 @@ mod tests {
         assert!((fit.total() - (2.0 * f + g)).abs() < 0.05 * f);
     }
 
-    /// A disk in a force chain, a strong pair of one fringe along it and a weak pair across: its
-    /// G² shares give the starts the shape that finds the loads (from uniform starts alone the
-    /// fit ends at an RMS residual of 0.16).
     #[test]
     fn the_misfit_at_the_best_gain_finds_the_pictures_gain() {
         // Rendered at gain 1: at the true loads, whatever gain the parameters carry, the best
@@ -1242,6 +1243,9 @@ mod tests {
         assert!(model.misfit_at_best_gain(&off).0 > 10.0 * cost.max(1e-9));
     }
 
+    /// A disk in a force chain, a strong pair of one fringe along it and a weak pair across: its
+    /// G² shares give the starts the shape that finds the loads (from uniform starts alone the
+    /// fit ends at an RMS residual of 0.16).
     #[test]
     fn shaped_starts_find_the_loads_of_a_force_chain() {
         let (f, g) = (1.0, 0.15);

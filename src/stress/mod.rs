@@ -13,7 +13,7 @@ pub mod shares;
 use crate::layout::ContactLayout;
 use crate::picture::GreyImage;
 use calibration::Calibration;
-use inversion::{DiskFit, Optics, RimPoints};
+use inversion::{DiskFit, Optics, RimPoints, FAMILY_UNKNOWNS};
 use rayon::prelude::*;
 use shares::Shares;
 
@@ -307,10 +307,14 @@ fn rim_variants(
     let mut variants = vec![rim(known_loads(given, k, None, FAMILY_UNKNOWNS))];
     for &w in walls {
         variants.push(rim(known_loads(given, k, Some(w), FAMILY_UNKNOWNS)));
-        let mut split = rim(known_loads(given, k, None, 1));
-        if split.known[w].is_none() {
-            split.at.push(points[w]);
-            split.contact.push(w);
+    }
+    // A wall contact is always unknown: the lone unknown can only be the disk's one wall.
+    if let [w] = walls {
+        let one_unknown = known_loads(given, k, None, 1);
+        if one_unknown.iter().filter(|v| v.is_none()).count() == 1 {
+            let mut split = rim(one_unknown);
+            split.at.push(points[*w]);
+            split.contact.push(*w);
             split.known.push(None);
             split.turnable.push(true);
             variants.push(split);
@@ -318,9 +322,6 @@ fn rim_variants(
     }
     variants
 }
-
-/// The most unknown contacts [`inversion::fit_balanced_family`] solves.
-const FAMILY_UNKNOWNS: usize = 2;
 
 /// Disk k's contact loads as its neighbours give them (Newton's third law): the wall contact
 /// `left_out` at none, the well-fitted neighbours' values, and where more than `unknowns`
