@@ -4,6 +4,7 @@ use super::output::OutputDir;
 use super::progress;
 use crate::detect::contacts::{self, ContactRule};
 use crate::detect::disks::{RadiusRange, Region};
+use crate::detect::parallax::Parallax;
 use crate::detect::track::{self, TrackSettings};
 use crate::detect::{overlay, sizes, DetectSettings, Found, PictureKind};
 use crate::frame::{Column, Domain};
@@ -404,6 +405,10 @@ struct Written {
     estimated: Option<Vec<RadiusRange>>,
     /// The optics the forces were fitted with.
     fit_optics: Option<Optics>,
+    /// The picture model that found the disks.
+    picture: PictureKind,
+    /// The parallax between the disks' faces, where the picture shows one.
+    parallax: Option<Parallax>,
 }
 
 /// "MIN:MAX" of each class, as --radius takes them.
@@ -485,6 +490,7 @@ fn analyse(
                 "stress_channel": args.stress_channel.unwrap_or(args.channel),
                 "picture": found.picture.name(),
                 "foreground": found.foreground,
+                "parallax": found.detection.parallax,
                 "margin_px": settings.stress.margin_px,
                 "contacts": found.rule,
                 "calibration": args.calibration.as_ref().map(|p| p.display().to_string()),
@@ -527,6 +533,8 @@ fn write(done: &Analysed, target: &Path, inputs: &[PathBuf]) -> anyhow::Result<W
         contacts: found.contacts.len(),
         estimated: done.estimated.clone(),
         fit_optics: analysed.forces.optics,
+        picture: found.picture,
+        parallax: found.detection.parallax,
     })
 }
 
@@ -758,10 +766,17 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
                         o.intensity
                     )
                 });
+                let parallax = w.parallax.map_or(String::new(), |v| {
+                    format!(
+                        ", parallax {:.4} px/px about ({:.0}, {:.0})",
+                        v.per_px, v.centre[0], v.centre[1]
+                    )
+                });
                 println!(
-                    "{}: {} disks (detected on {on}), {} contacts{sizes}{optics}",
+                    "{}: {} disks (detected on {on} as {}{parallax}), {} contacts{sizes}{optics}",
                     p.display(),
                     w.disks,
+                    w.picture.name(),
                     w.contacts
                 );
             }

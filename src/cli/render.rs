@@ -83,6 +83,10 @@ pub struct RenderArgs {
     /// Point loads are spread over this distance from their contact point, pixels.
     #[arg(long, default_value_t = DEFAULT.optics.contact_blur_px)]
     pub contact_blur_px: f64,
+    /// Parallax of a lens that is not telecentric, t/H: each disk's faces appear offset by this
+    /// times its distance from the picture's centre, and the bright field shows both.
+    #[arg(long, default_value_t = DEFAULT.parallax)]
+    pub parallax: f64,
     /// Seed of the noise; each frame mixes it with its path below the root.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -111,6 +115,7 @@ impl RenderArgs {
             bits: self.bits,
             color: self.color,
             margin: self.margin,
+            parallax: self.parallax,
         };
         cam.check()?;
         Ok(cam)

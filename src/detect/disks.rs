@@ -2,6 +2,7 @@
 //! duplicates and overlaps resolved, the packing's region, disks cut by the image edge.
 
 use super::hough::{self, Circle, Foreground};
+use super::parallax::{self, Parallax};
 use super::refine::{self, Refined, RimRule};
 use crate::frame::Domain;
 use crate::picture::GreyImage;
@@ -81,6 +82,8 @@ pub struct Detection {
     pub disks: Vec<Disk>,
     /// Circles left out, with the reason.
     pub rejected: Vec<Rejected>,
+    /// The parallax between the disks' faces, where the picture shows one.
+    pub parallax: Option<Parallax>,
 }
 
 /// Smallest support (fraction of free rays on the rim) of a kept disk.
@@ -108,6 +111,9 @@ const RETRY_SHIFT_FRACTION: f64 = 0.25;
 /// Circles within half the smallest radius of touching are each other's neighbours in the
 /// refinement (their rims are masked from each other's rays).
 const NEIGHBOUR_SLACK_FRACTION: f64 = 0.5;
+/// A picture's parallax is used where the rim scatter about the disks it finds is below this
+/// fraction of the scatter without it.
+const PARALLAX_SCATTER_GAIN: f64 = 0.75;
 /// Disks closer than r_i + r_j + this fraction of the smaller radius are one cluster for
 /// [`Region::LargestCluster`].
 const CLUSTER_GAP_FRACTION: f64 = 0.3;
@@ -166,11 +172,15 @@ fn rim_contrast(image: &GreyImage, candidates: &[Circle]) -> f64 {
     falls[falls.len() / 2]
 }
 
+/// How near touching two circles are each other's neighbours in a refinement, pixels.
+fn smallest_slack(circles: &[Circle]) -> f64 {
+    let smallest = circles.iter().map(|c| c.r).fold(f64::INFINITY, f64::min);
+    (NEIGHBOUR_SLACK_FRACTION * smallest).max(1.0)
+}
+
 /// Refines every circle with the others as neighbours.
 fn refine_all(image: &GreyImage, circles: &[Circle], rule: RimRule) -> Vec<Option<Refined>> {
-    let slack =
-        NEIGHBOUR_SLACK_FRACTION * circles.iter().map(|c| c.r).fold(f64::INFINITY, f64::min);
-    let neighbours = neighbour_lists(circles, slack.max(1.0));
+    let neighbours = neighbour_lists(circles, smallest_slack(circles));
     circles
         .par_iter()
         .zip(neighbours.par_iter())
@@ -252,26 +262,51 @@ pub fn detect(
     if min_fall <= 0.0 {
         return Ok(Detection::default());
     }
-    // A pass at the tolerance of a sharp rim measures the picture's rim scatter on the disks it
-    // keeps; where that widens the tolerance of the typical disk, the picture is read again
-    // with it.
+    // A pass at the tolerance of a sharp rim finds the disks on which the picture's parallax
+    // is measured; where there is one, the picture is read again with it. That pass measures
+    // the picture's rim scatter on the disks it keeps; where that widens the tolerance of the
+    // typical disk, the picture is read once more with it.
     let sharp = RimRule {
         min_fall,
         scatter_px: 0.0,
+        parallax: Parallax::NONE,
     };
-    let (found, scatter_px) = find_disks(image, &candidates, classes, region, sharp);
+    let (mut found, mut scatter_px) = find_disks(image, &candidates, classes, region, sharp);
+    let circles: Vec<Circle> = found.disks.iter().map(|d| d.circle).collect();
+    let neighbours = neighbour_lists(&circles, smallest_slack(&circles));
+    let mut seen = parallax::measure(image, &circles, &neighbours, min_fall);
+    if let Some(parallax) = seen {
+        let rule = RimRule { parallax, ..sharp };
+        let (again, scatter) = find_disks(image, &candidates, classes, region, rule);
+        // Kept where it explains the outlines better: their scatter about the disks shrinks.
+        if scatter
+            .zip(scatter_px)
+            .is_some_and(|(a, b)| a < PARALLAX_SCATTER_GAIN * b)
+        {
+            (found, scatter_px) = (again, scatter);
+        } else {
+            seen = None;
+        }
+    }
+    let sharp = RimRule {
+        parallax: seen.unwrap_or(Parallax::NONE),
+        ..sharp
+    };
     let mut radii: Vec<f64> = found.disks.iter().map(|d| d.circle.r).collect();
     radii.sort_unstable_by(f64::total_cmp);
     let measured = RimRule {
         scatter_px: scatter_px.unwrap_or(0.0),
         ..sharp
     };
-    if radii
+    let mut found = if radii
         .get(radii.len() / 2)
         .is_some_and(|&r| measured.widens(r))
     {
-        return Ok(find_disks(image, &candidates, classes, region, measured).0);
-    }
+        find_disks(image, &candidates, classes, region, measured).0
+    } else {
+        found
+    };
+    found.parallax = seen;
     Ok(found)
 }
 

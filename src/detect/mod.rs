@@ -11,6 +11,7 @@ pub mod contacts;
 pub mod disks;
 pub mod hough;
 pub mod overlay;
+pub mod parallax;
 pub mod refine;
 pub mod sizes;
 pub mod track;

@@ -10,11 +10,21 @@
 //! by the algebraic (Kåsa) circle, then by geometric least squares with Tukey's biweight on the
 //! distance residuals (scale 1.4826 × MAD), so a ray that caught a fringe or a neighbour's rim
 //! carries no weight. Hand-written because no crate of ours does edge-point circle fitting; the
-//! 3 × 3 solves use nalgebra.
+//! small solves use nalgebra.
+//!
+//! A lens that is not telecentric sees a disk of thickness t from height H obliquely: its near
+//! and far faces appear as two circles offset by **u** = (t/H)(**c** − **p**₀) pixels, where **c**
+//! is the disk's centre in the picture and **p**₀ the principal point (where the optical axis
+//! meets it). Its outline is their convex hull, whose distance from the midpoint along the
+//! direction **n** is r + |**u**·**n**|/2. With the picture's [`Parallax`] measured, each rim
+//! point is moved in by |**u**·**n**|/2 before the fit, so the fitted circle is the disk's
+//! mid-plane (where the stress is read) and a sharp rim keeps its sharp tolerance
+//! ([`super::parallax`] measures it).
 
 use super::hough::Circle;
+use super::parallax::Parallax;
 use crate::picture::GreyImage;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// A refined circle and how well the image supports it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,6 +65,8 @@ pub struct RimRule {
     /// side), and contacts flatten it; the scatter, measured on the picture's own disks, widens
     /// the tolerance for support where the camera makes it larger.
     pub scatter_px: f64,
+    /// The picture's parallax between the disks' faces ([`Parallax::NONE`] where not measured).
+    pub parallax: Parallax,
 }
 
 impl RimRule {
@@ -214,47 +226,54 @@ const LATER_WINDOW: f64 = 0.12;
 /// Smallest half-width of the search window, pixels.
 const MIN_WINDOW_PX: f64 = 3.0;
 
-/// Refines `start` against `image`; `neighbours` are the nearby circles (the candidate itself
-/// excluded) and `rule` what a rim point must show to count.
-pub fn refine(
-    image: &GreyImage,
-    start: Circle,
-    neighbours: &[Circle],
-    rule: RimRule,
-) -> Option<Refined> {
-    let alpha = (2.0 / start.r)
-        .sqrt()
-        .clamp(MASK_HALF_ANGLE.0, MASK_HALF_ANGLE.1);
-    let facing: Vec<f64> = neighbours
-        .iter()
-        .filter(|n| {
-            let d = ((n.x - start.x).powi(2) + (n.y - start.y).powi(2)).sqrt();
-            d < start.r + n.r + FACING_FRACTION * start.r.min(n.r)
-        })
-        .map(|n| (n.y - start.y).atan2(n.x - start.x))
-        .collect();
-    let rays = ((2.0 * std::f64::consts::PI * start.r / RAY_SPACING_PX).round() as usize)
-        .clamp(RAYS.0, RAYS.1);
-    let mut c = start;
-    let mut result = None;
-    for pass in 0..PASSES {
-        let window = if pass == 0 {
-            FIRST_WINDOW
-        } else {
-            LATER_WINDOW
-        };
-        let half = (window * c.r).max(MIN_WINDOW_PX);
-        let mut points = Vec::with_capacity(rays);
+/// The rays cast around a circle: how many, and the directions of the neighbours facing it, whose
+/// rays are masked within `alpha` of them.
+struct Rays {
+    count: usize,
+    facing: Vec<f64>,
+    alpha: f64,
+}
+
+impl Rays {
+    fn around(start: Circle, neighbours: &[Circle]) -> Rays {
+        let alpha = (2.0 / start.r)
+            .sqrt()
+            .clamp(MASK_HALF_ANGLE.0, MASK_HALF_ANGLE.1);
+        let facing = neighbours
+            .iter()
+            .filter(|n| {
+                let d = ((n.x - start.x).powi(2) + (n.y - start.y).powi(2)).sqrt();
+                d < start.r + n.r + FACING_FRACTION * start.r.min(n.r)
+            })
+            .map(|n| (n.y - start.y).atan2(n.x - start.x))
+            .collect();
+        let count = ((2.0 * std::f64::consts::PI * start.r / RAY_SPACING_PX).round() as usize)
+            .clamp(RAYS.0, RAYS.1);
+        Rays {
+            count,
+            facing,
+            alpha,
+        }
+    }
+
+    /// The rim points of the free rays from `c`, searched within `half` pixels of its outline
+    /// (the circle bulged by the parallax): moved in by the bulge onto the mid-plane circle, as
+    /// found on the outline, and the number of free rays (not facing a neighbour, inside the
+    /// picture).
+    fn rim_points(&self, image: &GreyImage, c: Circle, half: f64, rule: RimRule) -> RimPoints {
+        let mut points = Vec::with_capacity(self.count);
+        let mut outline_points = Vec::with_capacity(self.count);
         let mut free = 0;
-        for k in 0..rays {
-            let theta = 2.0 * std::f64::consts::PI * k as f64 / rays as f64;
-            let blocked = facing.iter().any(|&phi| {
+        for k in 0..self.count {
+            let theta = 2.0 * std::f64::consts::PI * k as f64 / self.count as f64;
+            let blocked = self.facing.iter().any(|&phi| {
                 let d = (theta - phi).rem_euclid(2.0 * std::f64::consts::PI);
-                d.min(2.0 * std::f64::consts::PI - d) < alpha
+                d.min(2.0 * std::f64::consts::PI - d) < self.alpha
             });
+            let bulge = rule.parallax.bulge(c.x, c.y, theta);
             // A ray whose search window leaves the picture cannot see the rim (a disk cut by
             // the picture's edge).
-            let reach = c.r + half + 2.0;
+            let reach = c.r + bulge + half + 2.0;
             let (ex, ey) = (c.x + reach * theta.cos(), c.y + reach * theta.sin());
             let inside = ex >= 1.0
                 && ey >= 1.0
@@ -264,12 +283,59 @@ pub fn refine(
                 continue;
             }
             free += 1;
-            if let Some((s, fall)) = rim_on_ray(image, c, theta, half) {
+            let outline = Circle {
+                r: c.r + bulge,
+                ..c
+            };
+            if let Some((s, fall)) = rim_on_ray(image, outline, theta, half) {
                 if fall >= rule.min_fall {
+                    outline_points.push((c.x + s * theta.cos(), c.y + s * theta.sin()));
+                    let s = s - bulge;
                     points.push((c.x + s * theta.cos(), c.y + s * theta.sin()));
                 }
             }
         }
+        RimPoints {
+            mid_plane: points,
+            outline: outline_points,
+            free,
+        }
+    }
+}
+
+/// The rim points along a circle's free rays.
+struct RimPoints {
+    /// Moved in by the parallax's bulge onto the mid-plane circle, pixels.
+    mid_plane: Vec<(f64, f64)>,
+    /// As found on the outline, pixels.
+    outline: Vec<(f64, f64)>,
+    /// Rays not facing a neighbour and inside the picture.
+    free: usize,
+}
+
+/// Refines `start` against `image`; `neighbours` are the nearby circles (the candidate itself
+/// excluded) and `rule` what a rim point must show to count.
+pub fn refine(
+    image: &GreyImage,
+    start: Circle,
+    neighbours: &[Circle],
+    rule: RimRule,
+) -> Option<Refined> {
+    let rays = Rays::around(start, neighbours);
+    let mut c = start;
+    let mut result = None;
+    for pass in 0..PASSES {
+        let window = if pass == 0 {
+            FIRST_WINDOW
+        } else {
+            LATER_WINDOW
+        };
+        let half = (window * c.r).max(MIN_WINDOW_PX);
+        let RimPoints {
+            mid_plane: points,
+            free,
+            ..
+        } = rays.rim_points(image, c, half, rule);
         if points.len() < 6 {
             return None;
         }
@@ -291,11 +357,149 @@ pub fn refine(
             circle: fit,
             support: on_rim as f64 / free.max(1) as f64,
             free_rays: free,
-            coverage: on_rim as f64 / rays as f64,
+            coverage: on_rim as f64 / rays.count as f64,
             residual_px: scale,
         });
     }
-    result
+    match result {
+        Some(r) if rule.parallax != Parallax::NONE => Some(own_offset(image, &rays, r, rule)),
+        other => other,
+    }
+}
+
+/// A disk's own face offset may be as large as this many times the picture's at its place, plus
+/// [`OWN_OFFSET_SLACK_PX`] …
+const OWN_OFFSET_FACTOR: f64 = 3.0;
+/// … pixels.
+const OWN_OFFSET_SLACK_PX: f64 = 2.0;
+
+/// The disk `refined` with its own face offset fitted to its outline (the hull model, from the
+/// picture's offset at its place) where that supports it on more rays: the picture's parallax
+/// is a model of the lens, and a disk at a container's wall or leaning shows more.
+fn own_offset(image: &GreyImage, rays: &Rays, refined: Refined, rule: RimRule) -> Refined {
+    let c = refined.circle;
+    let half = (LATER_WINDOW * c.r).max(MIN_WINDOW_PX);
+    let RimPoints { outline, free, .. } = rays.rim_points(image, c, half, rule);
+    let predicted = rule.parallax.offset(c.x, c.y);
+    if outline.len() < OFFSET_MIN_POINTS {
+        return refined;
+    }
+    let Some((fit, u, scale)) = hull_fit(&outline, c, predicted) else {
+        return refined;
+    };
+    let plausible = u[0].hypot(u[1])
+        <= OWN_OFFSET_FACTOR * predicted[0].hypot(predicted[1]) + OWN_OFFSET_SLACK_PX
+        && (fit.r - c.r).abs() < 0.35 * c.r
+        && (fit.x - c.x).hypot(fit.y - c.y) < 0.35 * c.r;
+    let tolerance = rule.tolerance_px(fit.r);
+    let on_rim = outline
+        .iter()
+        .filter(|&&(x, y)| hull_misfit(fit, u, x, y).abs() <= tolerance)
+        .count();
+    let support = on_rim as f64 / free.max(1) as f64;
+    if plausible && support > refined.support {
+        Refined {
+            circle: fit,
+            support,
+            free_rays: free,
+            coverage: on_rim as f64 / rays.count as f64,
+            residual_px: scale,
+        }
+    } else {
+        refined
+    }
+}
+
+/// The distance of (x, y) outside the hull of two circles `c` offset by ±`u`/2: its distance
+/// from c's centre less r + |**u**·**n**|/2, pixels.
+fn hull_misfit(c: Circle, u: [f64; 2], x: f64, y: f64) -> f64 {
+    let (dx, dy) = (x - c.x, y - c.y);
+    let d = dx.hypot(dy).max(1e-9);
+    d - c.r - 0.5 * (u[0] * dx / d + u[1] * dy / d).abs()
+}
+
+/// Half-width of the search window about a refined circle for its faces' offset, fraction of r
+/// (the outline lies up to |**u**|/2 outside it).
+const OFFSET_WINDOW: f64 = 0.2;
+/// Fewest rim points for a face offset: five parameters, robustly.
+const OFFSET_MIN_POINTS: usize = 24;
+
+/// The offset **u** between the faces of the refined disk `c` that best explains its outline:
+/// the convex hull of two circles offset by ±**u**/2, r + |**u**·**n**|/2 from the midpoint,
+/// fitted to its rim points (rays facing `neighbours` left out) by Gauss–Newton with Tukey's
+/// biweight; `None` where too few rays find the rim. **u** and −**u** give the same outline.
+pub fn face_offset(
+    image: &GreyImage,
+    c: Circle,
+    neighbours: &[Circle],
+    min_fall: f64,
+) -> Option<[f64; 2]> {
+    let rule = RimRule {
+        min_fall,
+        scatter_px: 0.0,
+        parallax: Parallax::NONE,
+    };
+    let half = (OFFSET_WINDOW * c.r).max(MIN_WINDOW_PX);
+    let points = Rays::around(c, neighbours)
+        .rim_points(image, c, half, rule)
+        .outline;
+    if points.len() < OFFSET_MIN_POINTS {
+        return None;
+    }
+    // The bulge |u·n| has no slope at u = 0: the fit starts 2 px off in four directions.
+    let s = std::f64::consts::FRAC_1_SQRT_2 * 2.0;
+    [[2.0, 0.0], [0.0, 2.0], [s, s], [s, -s]]
+        .into_iter()
+        .filter_map(|u| hull_fit(&points, c, u))
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .map(|fit| fit.1)
+}
+
+/// The hull model's fit from (`start`, `u`): the mid-plane circle, the offset and the robust
+/// residual scale.
+fn hull_fit(points: &[(f64, f64)], start: Circle, u: [f64; 2]) -> Option<(Circle, [f64; 2], f64)> {
+    // Parameters: centre x, y, radius, offset ux, uy.
+    let mut p = SVector::<f64, 5>::new(start.x, start.y, start.r, u[0], u[1]);
+    let mut scale = 0.0;
+    for _ in 0..20 {
+        let terms: Vec<(f64, [f64; 2], f64)> = points
+            .iter()
+            .map(|&(x, y)| {
+                let (dx, dy) = (x - p[0], y - p[1]);
+                let d = dx.hypot(dy).max(1e-9);
+                let n = [dx / d, dy / d];
+                let along = p[3] * n[0] + p[4] * n[1];
+                (d - p[2] - 0.5 * along.abs(), n, along.signum())
+            })
+            .collect();
+        let mut abs: Vec<f64> = terms.iter().map(|t| t.0.abs()).collect();
+        abs.sort_unstable_by(f64::total_cmp);
+        scale = (1.4826 * abs[abs.len() / 2]).max(0.05);
+        let mut jtj = SMatrix::<f64, 5, 5>::zeros();
+        let mut jte = SVector::<f64, 5>::zeros();
+        for &(e, n, sign) in &terms {
+            let w = e / (TUKEY_C * scale);
+            if w.abs() >= 1.0 {
+                continue;
+            }
+            let w = (1.0 - w * w).powi(2);
+            let j =
+                SVector::<f64, 5>::new(-n[0], -n[1], -1.0, -0.5 * sign * n[0], -0.5 * sign * n[1]);
+            jtj += w * j * j.transpose();
+            jte += w * j * e;
+        }
+        let delta = jtj.lu().solve(&(-jte))?;
+        p += delta;
+        if delta.norm() < 1e-4 {
+            break;
+        }
+    }
+    let circle = Circle {
+        x: p[0],
+        y: p[1],
+        r: p[2],
+    };
+    (p.iter().all(|v| v.is_finite()) && p[2] > 0.0).then_some((circle, [p[3], p[4]], scale))
 }
 
 /// The steepest fall found on each of `rays` rays of `c` (for the image's rim contrast).
@@ -319,6 +523,7 @@ mod tests {
         RimRule {
             min_fall,
             scatter_px: 0.0,
+            parallax: Parallax::NONE,
         }
     }
 
@@ -450,8 +655,8 @@ mod tests {
         };
         let sharp = refine(&image, start, &[], rule(0.05)).expect("refines");
         let measured = RimRule {
-            min_fall: 0.05,
             scatter_px: sharp.residual_px,
+            ..rule(0.05)
         };
         assert!(measured.widens(r), "{sharp:?}");
         let wide = refine(&image, start, &[], measured).expect("refines");

@@ -36,6 +36,14 @@ pub struct Camera {
     pub color: bool,
     /// Margin around the domain, frame length units.
     pub margin: f64,
+    /// Parallax of a lens that is not telecentric, k = t/H (disk thickness over the camera's
+    /// height): a disk's faces appear offset by **u** = k (**c** − **p**₀), **p**₀ the picture's
+    /// centre, about its mid-plane at **c**. The bright-field image shows the disk's silhouette,
+    /// the convex hull of both faces, with each face's edge a dark line [`FACE_EDGE_PX`] wide
+    /// (it refracts the light away), so that neighbours whose silhouettes overlap stay apart;
+    /// the polarized image shows the mid-plane (0: telecentric).
+    #[serde(default)]
+    pub parallax: f64,
 }
 
 impl Default for Camera {
@@ -67,6 +75,7 @@ impl Camera {
         bits: 8,
         color: false,
         margin: 0.5,
+        parallax: 0.0,
     };
 
     /// The optics with the fringe value per pixel (force per pixel, stresses in pixels), as
@@ -107,6 +116,7 @@ impl Camera {
             ("read-noise", self.read_noise),
             ("full-well", self.full_well),
             ("margin", self.margin),
+            ("parallax", self.parallax),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
                 return Err(format!("{name} = {v}: must be ≥ 0"));
@@ -198,6 +208,9 @@ pub fn loads(frame: &Frame) -> Vec<DiskLoads> {
     disks
 }
 
+/// Width of a face's edge line in a picture with parallax, pixels.
+pub const FACE_EDGE_PX: f64 = 1.0;
+
 /// A uniform grid over the particles for finding the disk under a point.
 struct DiskGrid {
     x0: f64,
@@ -210,23 +223,26 @@ struct DiskGrid {
 }
 
 impl DiskGrid {
-    fn new(frame: &Frame) -> DiskGrid {
+    /// The grid of `frame`'s disks, each listed in every cell within `reach` of its circle.
+    fn new(frame: &Frame, reach: f64) -> DiskGrid {
         let p = &frame.particles;
-        let r_max = p.r.iter().copied().fold(0.0, f64::max);
+        let r_max = p.r.iter().copied().fold(0.0, f64::max) + reach;
         let cell = 2.0 * r_max;
         let Domain { x0, y0, x1, y1 } = p.bounding_box();
+        let (x0, y0, x1, y1) = (x0 - reach, y0 - reach, x1 + reach, y1 + reach);
         let nx = ((x1 - x0) / cell) as usize + 1;
         let ny = ((y1 - y0) / cell) as usize + 1;
         let mut lists: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
         for k in 0..p.len() {
             // Every cell the disk's bounding box touches holds it.
+            let r = p.r[k] + reach;
             let (cx0, cx1) = (
-                ((p.x[k] - p.r[k] - x0) / cell) as usize,
-                ((p.x[k] + p.r[k] - x0) / cell) as usize,
+                ((p.x[k] - r - x0) / cell) as usize,
+                ((p.x[k] + r - x0) / cell) as usize,
             );
             let (cy0, cy1) = (
-                ((p.y[k] - p.r[k] - y0) / cell) as usize,
-                ((p.y[k] + p.r[k] - y0) / cell) as usize,
+                ((p.y[k] - r - y0) / cell) as usize,
+                ((p.y[k] + r - y0) / cell) as usize,
             );
             for cy in cy0..=cy1.min(ny - 1) {
                 for cx in cx0..=cx1.min(nx - 1) {
@@ -251,23 +267,72 @@ impl DiskGrid {
         }
     }
 
+    /// The disks listed in the cell of (x, y).
+    fn near(&self, x: f64, y: f64) -> impl Iterator<Item = usize> + '_ {
+        let (fx, fy) = ((x - self.x0) / self.cell, (y - self.y0) / self.cell);
+        let cell = (fx >= 0.0 && fy >= 0.0)
+            .then_some((fx as usize, fy as usize))
+            .filter(|&(cx, cy)| cx < self.nx && cy < self.ny)
+            .map(|(cx, cy)| cy * self.nx + cx);
+        let members = cell.map_or(&self.members[..0], |c| {
+            &self.members[self.start[c] as usize..self.start[c + 1] as usize]
+        });
+        members.iter().map(|&k| k as usize)
+    }
+
     /// The disk containing (x, y), if any.
     fn find(&self, frame: &Frame, x: f64, y: f64) -> Option<usize> {
-        let (fx, fy) = ((x - self.x0) / self.cell, (y - self.y0) / self.cell);
-        if fx < 0.0 || fy < 0.0 {
-            return None;
-        }
-        let (cx, cy) = (fx as usize, fy as usize);
-        if cx >= self.nx || cy >= self.ny {
-            return None;
-        }
-        let c = cy * self.nx + cx;
         let p = &frame.particles;
-        self.members[self.start[c] as usize..self.start[c + 1] as usize]
-            .iter()
-            .map(|&k| k as usize)
+        self.near(x, y)
             .find(|&k| (x - p.x[k]).powi(2) + (y - p.y[k]).powi(2) < p.r[k] * p.r[k])
     }
+
+    /// What the bright field shows at (x, y) of disks whose faces sit at **c** ± **u**/2, **u** =
+    /// k (**c** − `centre`): a face's edge (within `edge` of its rim), else a silhouette (within r
+    /// of the segment between the faces' centres), else the gap.
+    fn silhouette(
+        &self,
+        frame: &Frame,
+        (x, y): (f64, f64),
+        k: f64,
+        centre: [f64; 2],
+        edge: f64,
+    ) -> Seen {
+        let p = &frame.particles;
+        let mut seen = Seen::Gap;
+        for i in self.near(x, y) {
+            let half = [
+                0.5 * k * (p.x[i] - centre[0]),
+                0.5 * k * (p.y[i] - centre[1]),
+            ];
+            let (dx, dy) = (x - p.x[i], y - p.y[i]);
+            let on_edge = [1.0, -1.0].iter().any(|side| {
+                let d = (dx - side * half[0]).hypot(dy - side * half[1]);
+                (d - p.r[i]).abs() < 0.5 * edge
+            });
+            if on_edge {
+                return Seen::Edge;
+            }
+            let len2 = half[0] * half[0] + half[1] * half[1];
+            let t = if len2 > 0.0 {
+                ((dx * half[0] + dy * half[1]) / len2).clamp(-1.0, 1.0)
+            } else {
+                0.0
+            };
+            if (dx - t * half[0]).powi(2) + (dy - t * half[1]).powi(2) < p.r[i] * p.r[i] {
+                seen = Seen::Disk;
+            }
+        }
+        seen
+    }
+}
+
+/// What a point of the bright field shows.
+#[derive(Clone, Copy, PartialEq)]
+enum Seen {
+    Disk,
+    Edge,
+    Gap,
 }
 
 /// Bytes a rendering of `domain` allocates: about 24 per pixel (the polarized and bright-field
@@ -292,7 +357,13 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
     let (x_min, y_max, width, height) = extent(&frame.meta.domain, cam);
     let s = cam.px_per_d;
     let disks: Vec<_> = loads(frame).iter().map(|d| d.prepare()).collect();
-    let grid = DiskGrid::new(frame);
+    // The picture's centre, frame units, and the farthest a silhouette reaches past its disk.
+    let centre = [
+        x_min + 0.5 * width as f64 / s,
+        y_max - 0.5 * height as f64 / s,
+    ];
+    let reach = 0.5 * cam.parallax * (0.5 * width as f64 / s).hypot(0.5 * height as f64 / s);
+    let grid = DiskGrid::new(frame, reach);
     let optics = cam.optics;
     let r_min = optics.contact_blur_px / s;
     let ss = optics.supersample;
@@ -311,19 +382,29 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
                         let px = col as f64 + (b as f64 + 0.5) / ss as f64;
                         let py = row as f64 + (a as f64 + 0.5) / ss as f64;
                         let (x, y) = (x_min + px / s, y_max - py / s);
-                        match grid.find(frame, x, y) {
+                        let inside = grid.find(frame, x, y);
+                        match inside {
                             Some(k) => {
                                 let p = &frame.particles;
                                 let stress = disks[k].stress([x - p.x[k], y - p.y[k]], r_min);
                                 pol +=
                                     optics.level(optics.fringe_order(principal_difference(stress)));
-                                bri += cam.disk_level;
                             }
-                            None => {
-                                pol += optics.background;
-                                bri += cam.gap_level;
-                            }
+                            None => pol += optics.background,
                         }
+                        let seen = if cam.parallax > 0.0 {
+                            let edge = FACE_EDGE_PX / s;
+                            grid.silhouette(frame, (x, y), cam.parallax, centre, edge)
+                        } else if inside.is_some() {
+                            Seen::Disk
+                        } else {
+                            Seen::Gap
+                        };
+                        bri += if seen == Seen::Disk {
+                            cam.disk_level
+                        } else {
+                            cam.gap_level
+                        };
                     }
                 }
                 let light = 1.0
