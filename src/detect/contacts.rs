@@ -3,6 +3,7 @@
 
 use super::disks::{close_pairs, Disk, RadiusRange};
 use super::hough::Circle;
+use super::parallax::Parallax;
 use crate::frame::{Domain, Wall};
 use crate::picture::GreyImage;
 
@@ -113,9 +114,13 @@ pub struct Contact {
     pub darkness: f64,
 }
 
-/// The contacts of `disks` by `rule`, the gaps read from `detect_on` and G² from `stress`.
+/// The contacts of `disks` by `rule`, the gaps read from `detect_on` and G² from `stress`. In a
+/// picture with `parallax` each pair's tolerance grows by both outlines' bulges along the line
+/// of centres (|**u**·**n**|/2 each): a mid-plane radius is known only to within which face's rim
+/// its rays caught.
 pub fn contacts(
     disks: &[Disk],
+    parallax: Option<Parallax>,
     detect_on: &GreyImage,
     stress: &GreyImage,
     rule: ContactRule,
@@ -123,8 +128,19 @@ pub fn contacts(
     let levels = PictureLevels::measure(detect_on, disks);
     let circles: Vec<Circle> = disks.iter().map(|d| d.circle).collect();
     let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
-    close_pairs(&circles, 2.0 * max_r + rule.tol_px, |a, b| {
-        circles[a].r + circles[b].r + rule.tol_px
+    let parallax = parallax.unwrap_or(Parallax::NONE);
+    let max_bulge = circles
+        .iter()
+        .map(|c| {
+            let [ux, uy] = parallax.offset(c.x, c.y);
+            0.5 * ux.hypot(uy)
+        })
+        .fold(0.0, f64::max);
+    close_pairs(&circles, 2.0 * (max_r + max_bulge) + rule.tol_px, |i, j| {
+        let (a, b) = (circles[i], circles[j]);
+        let theta = (b.y - a.y).atan2(b.x - a.x);
+        let slack = parallax.bulge(a.x, a.y, theta) + parallax.bulge(b.x, b.y, theta);
+        a.r + b.r + rule.tol_px + slack
     })
     .into_iter()
     .filter_map(|(i, j)| {

@@ -300,7 +300,13 @@ pub fn find(
             rejected: detection.rejected.len(),
         });
     }
-    let contacts = contacts::contacts(&detection.disks, detect_on, stress, rule);
+    let contacts = contacts::contacts(
+        &detection.disks,
+        detection.parallax,
+        detect_on,
+        stress,
+        rule,
+    );
     let domain = domain(&detection, settings.region);
     let walls = contacts::wall_contacts(&detection.disks, &domain, rule.wall_tol_px);
     Ok(Found {
