@@ -193,3 +193,46 @@ pub fn wall_contacts(disks: &[Disk], domain: &Domain, tol_px: f64) -> Vec<(usize
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_picture_in_parallax_widens_each_pairs_tolerance_by_both_bulges() {
+        // Two disks of radius 40, 5 px apart along x, 300 and 380 px right of the principal
+        // point: with k = 0.02 their faces are offset by 6 and 7.6 px along the line of centres,
+        // bulges of 3 and 3.8 px, so the gap lies within 2 px + 6.8 px; a third disk 5 px below
+        // the first, across the offsets, stays out.
+        let disk = |x: f64, y: f64| Disk {
+            circle: Circle { x, y, r: 40.0 },
+            class: 0,
+            edge: false,
+            support: 1.0,
+        };
+        let disks = [disk(400.0, 100.0), disk(485.0, 100.0), disk(400.0, 185.0)];
+        let flat = GreyImage {
+            width: 600,
+            height: 300,
+            data: vec![0.5; 600 * 300],
+        };
+        let rule = ContactRule {
+            tol_px: 2.0,
+            wall_tol_px: 2.0,
+            g2_min: None,
+            darkness_max: None,
+        };
+        let parallax = Parallax {
+            per_px: 0.02,
+            centre: [100.0, 100.0],
+        };
+        let pairs = |p: Option<Parallax>| -> Vec<(usize, usize)> {
+            contacts(&disks, p, &flat, &flat, rule)
+                .iter()
+                .map(|c| (c.i, c.j))
+                .collect()
+        };
+        assert_eq!(pairs(None), vec![]);
+        assert_eq!(pairs(Some(parallax)), vec![(0, 1)]);
+    }
+}
