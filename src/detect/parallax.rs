@@ -29,8 +29,8 @@ const MIN_DISKS: usize = 8;
 /// The parallax is used where it moves the outline of a tenth of the disks by at least this
 /// many pixels (|**u**|/2): below it, a sharp rim's tolerance (≥ 1 px) covers it.
 const MIN_BULGE_PX: f64 = 1.0;
-/// The principal point must lie within the disks' bounding box widened by this fraction of its
-/// size on each side (a cropped picture moves it off the centre, not far outside).
+/// The principal point must lie within the picture widened by this fraction of its size on each
+/// side (a cropped picture moves it off the centre, not far outside).
 const CENTRE_SLACK: f64 = 0.5;
 /// The fit must explain this fraction of the offsets' variance.
 const MIN_EXPLAINED: f64 = 0.3;
@@ -72,7 +72,7 @@ pub fn measure(
         .zip(neighbours.par_iter())
         .filter_map(|(&c, n)| refine::face_offset(image, c, n, min_fall).map(|u| (c, u)))
         .collect();
-    let fit = regress(&offsets)?;
+    let fit = regress(&offsets, [image.width as f64, image.height as f64])?;
     let mut bulges: Vec<f64> = disks
         .iter()
         .map(|c| {
@@ -85,21 +85,12 @@ pub fn measure(
 }
 
 /// u = k (c − p₀) through the disks' offsets, robustly; `None` without a positive k, with the
-/// principal point far outside the disks or a fit that explains too little.
-fn regress(offsets: &[(Circle, [f64; 2])]) -> Option<Parallax> {
+/// principal point far outside the picture (`size`, pixels) or a fit that explains too little.
+fn regress(offsets: &[(Circle, [f64; 2])], size: [f64; 2]) -> Option<Parallax> {
     if offsets.len() < MIN_DISKS {
         return None;
     }
     let n = offsets.len() as f64;
-    let (x0, y0, x1, y1) = offsets.iter().fold(
-        (
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        ),
-        |(a, b, c, d), (o, _)| (a.min(o.x), b.min(o.y), c.max(o.x), d.max(o.y)),
-    );
     let mut centre = [
         offsets.iter().map(|o| o.0.x).sum::<f64>() / n,
         offsets.iter().map(|o| o.0.y).sum::<f64>() / n,
@@ -148,11 +139,8 @@ fn regress(offsets: &[(Circle, [f64; 2])]) -> Option<Parallax> {
         }
     }
     let p = fit?;
-    let (wx, wy) = (x1 - x0, y1 - y0);
-    let inside = centre[0] > x0 - CENTRE_SLACK * wx
-        && centre[0] < x1 + CENTRE_SLACK * wx
-        && centre[1] > y0 - CENTRE_SLACK * wy
-        && centre[1] < y1 + CENTRE_SLACK * wy;
+    let inside = (0..2)
+        .all(|k| centre[k] > -CENTRE_SLACK * size[k] && centre[k] < (1.0 + CENTRE_SLACK) * size[k]);
     // The variance explained, over the offsets the fit keeps (|e| < 3 scales).
     let (mut total, mut left) = (0.0, 0.0);
     for &(c, u) in offsets {
