@@ -114,7 +114,9 @@ impl Agreement {
         let mut out = Vec::new();
         for (ok, what) in [
             (
-                self.f_p <= EnsembleTargets::F_P,
+                // f_p is read on the sweep's grid of thresholds: two grid values 0.03 apart
+                // differ by 0.03 plus a rounding error.
+                self.f_p <= EnsembleTargets::F_P + GRID_ROUNDING,
                 format!("f_p off by {:.3}", self.f_p),
             ),
             (
@@ -141,6 +143,9 @@ impl Agreement {
 /// The image route's targets against the truth, with the fitted forces at 40 px per diameter
 /// or more and at most 2 fringes at the mean force.
 pub struct EnsembleTargets;
+
+/// Rounding allowed in a difference of two thresholds of the sweep's grid.
+const GRID_ROUNDING: f64 = 1e-9;
 
 impl EnsembleTargets {
     /// |Δf_p| per size.
