@@ -131,10 +131,7 @@ pub fn contacts(
     let parallax = parallax.unwrap_or(Parallax::NONE);
     let max_bulge = circles
         .iter()
-        .map(|c| {
-            let [ux, uy] = parallax.offset(c.x, c.y);
-            0.5 * ux.hypot(uy)
-        })
+        .map(|c| parallax.largest_bulge(c.x, c.y))
         .fold(0.0, f64::max);
     close_pairs(&circles, 2.0 * (max_r + max_bulge) + rule.tol_px, |i, j| {
         let (a, b) = (circles[i], circles[j]);

@@ -50,6 +50,13 @@ impl Parallax {
         ]
     }
 
+    /// The most the outline of a disk at (x, y) lies outside its mid-plane circle, along **u**:
+    /// |**u**|/2, pixels.
+    pub fn largest_bulge(&self, x: f64, y: f64) -> f64 {
+        let [ux, uy] = self.offset(x, y);
+        0.5 * ux.hypot(uy)
+    }
+
     /// How far the outline of a disk at (x, y) lies outside its mid-plane circle along the
     /// direction `theta`: |**u**·**n**|/2, pixels.
     pub fn bulge(&self, x: f64, y: f64, theta: f64) -> f64 {
@@ -73,13 +80,7 @@ pub fn measure(
         .filter_map(|(&c, n)| refine::face_offset(image, c, n, min_fall).map(|u| (c, u)))
         .collect();
     let fit = regress(&offsets, [image.width as f64, image.height as f64])?;
-    let mut bulges: Vec<f64> = disks
-        .iter()
-        .map(|c| {
-            let [ux, uy] = fit.offset(c.x, c.y);
-            0.5 * ux.hypot(uy)
-        })
-        .collect();
+    let mut bulges: Vec<f64> = disks.iter().map(|c| fit.largest_bulge(c.x, c.y)).collect();
     bulges.sort_unstable_by(f64::total_cmp);
     (bulges[(bulges.len() * 9) / 10] >= MIN_BULGE_PX).then_some(fit)
 }
@@ -107,7 +108,7 @@ fn regress(offsets: &[(Circle, [f64; 2])], size: [f64; 2]) -> Option<Parallax> {
         for o in &aligned {
             let w = match &fit {
                 Some(p) => {
-                    let e = misfit(p, o) / (4.685 * scale);
+                    let e = misfit(p, o) / (refine::TUKEY_C * scale);
                     if e >= 1.0 {
                         continue;
                     }
@@ -216,8 +217,8 @@ mod tests {
 
     #[test]
     fn the_parallax_is_measured_and_the_disks_mid_planes_are_found() {
-        // Offsets up to 9 px (the corners are 230 px from p₀): fitted as plain circles the
-        // disks' centres would sit up to 2 px off, outside the tolerance of a sharp rim.
+        // Offsets up to 9 px (the corners are 230 px from p₀): read without the parallax, the
+        // disks' centres sit up to 4.6 px off and their radii 3.3 px large (measured).
         let (centres, image) = grid_in_parallax(0.04);
         let d = found(&image);
         let p = d.parallax.expect("a parallax");

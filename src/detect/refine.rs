@@ -44,7 +44,7 @@ pub struct Refined {
 }
 
 /// Tukey biweight tuning constant (95% efficiency for Gaussian residuals).
-const TUKEY_C: f64 = 4.685;
+pub(super) const TUKEY_C: f64 = 4.685;
 /// Rim points this far off the fitted circle (pixels) do not count as support …
 const SUPPORT_TOLERANCE_PX: f64 = 1.0;
 /// … or this fraction of the radius, when larger, …

@@ -287,19 +287,19 @@ impl DiskGrid {
             .find(|&k| (x - p.x[k]).powi(2) + (y - p.y[k]).powi(2) < p.r[k] * p.r[k])
     }
 
-    /// What the bright field shows at (x, y) of disks whose faces sit at **c** ± **u**/2, **u** =
-    /// k (**c** − `centre`): a face's edge (within `edge` of its rim), else a silhouette (within r
-    /// of the segment between the faces' centres), else the gap.
-    fn silhouette(
+    /// Whether the bright field shows a disk at (x, y), the disks' faces at **c** ± **u**/2, **u**
+    /// = k (**c** − `centre`): inside a silhouette (within r of the segment between the faces'
+    /// centres) and on no face's edge (within `edge` of its rim).
+    fn in_silhouette(
         &self,
         frame: &Frame,
         (x, y): (f64, f64),
         k: f64,
         centre: [f64; 2],
         edge: f64,
-    ) -> Seen {
+    ) -> bool {
         let p = &frame.particles;
-        let mut seen = Seen::Gap;
+        let mut inside = false;
         for i in self.near(x, y) {
             let half = [
                 0.5 * k * (p.x[i] - centre[0]),
@@ -311,7 +311,7 @@ impl DiskGrid {
                 (d - p.r[i]).abs() < 0.5 * edge
             });
             if on_edge {
-                return Seen::Edge;
+                return false;
             }
             let len2 = half[0] * half[0] + half[1] * half[1];
             let t = if len2 > 0.0 {
@@ -319,20 +319,10 @@ impl DiskGrid {
             } else {
                 0.0
             };
-            if (dx - t * half[0]).powi(2) + (dy - t * half[1]).powi(2) < p.r[i] * p.r[i] {
-                seen = Seen::Disk;
-            }
+            inside |= (dx - t * half[0]).powi(2) + (dy - t * half[1]).powi(2) < p.r[i] * p.r[i];
         }
-        seen
+        inside
     }
-}
-
-/// What a point of the bright field shows.
-#[derive(Clone, Copy, PartialEq)]
-enum Seen {
-    Disk,
-    Edge,
-    Gap,
 }
 
 /// Bytes a rendering of `domain` allocates: about 24 per pixel (the polarized and bright-field
@@ -392,19 +382,13 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
                             }
                             None => pol += optics.background,
                         }
-                        let seen = if cam.parallax > 0.0 {
+                        let lit = if cam.parallax > 0.0 {
                             let edge = FACE_EDGE_PX / s;
-                            grid.silhouette(frame, (x, y), cam.parallax, centre, edge)
-                        } else if inside.is_some() {
-                            Seen::Disk
+                            grid.in_silhouette(frame, (x, y), cam.parallax, centre, edge)
                         } else {
-                            Seen::Gap
+                            inside.is_some()
                         };
-                        bri += if seen == Seen::Disk {
-                            cam.disk_level
-                        } else {
-                            cam.gap_level
-                        };
+                        bri += if lit { cam.disk_level } else { cam.gap_level };
                     }
                 }
                 let light = 1.0
