@@ -241,8 +241,9 @@ fn first_pass(
     Err(first)
 }
 
-/// Finds the disks of `image` in the size `classes` within `region`; `foreground` says how
-/// they stand out.
+/// Finds the disks of `image` in the size `classes` wherever they are ([`keep_region`] keeps
+/// those in `region`, on which the picture's parallax is measured); `foreground` says how they
+/// stand out.
 pub fn detect(
     image: &GreyImage,
     classes: &[RadiusRange],
@@ -271,13 +272,15 @@ pub fn detect(
         scatter_px: 0.0,
         parallax: Parallax::NONE,
     };
-    let (mut found, mut scatter_px) = find_disks(image, &candidates, classes, region, sharp);
-    let circles: Vec<Circle> = found.disks.iter().map(|d| d.circle).collect();
+    let (mut found, mut scatter_px) = find_disks(image, &candidates, classes, sharp);
+    let mut packing = found.clone();
+    keep_region(&mut packing, region);
+    let circles: Vec<Circle> = packing.disks.iter().map(|d| d.circle).collect();
     let neighbours = neighbour_lists(&circles, smallest_slack(&circles));
     let mut seen = parallax::measure(image, &circles, &neighbours, min_fall);
     if let Some(parallax) = seen {
         let rule = RimRule { parallax, ..sharp };
-        let (again, scatter) = find_disks(image, &candidates, classes, region, rule);
+        let (again, scatter) = find_disks(image, &candidates, classes, rule);
         // Kept where it explains the outlines better: their scatter about the disks shrinks.
         if scatter
             .zip(scatter_px)
@@ -302,7 +305,7 @@ pub fn detect(
         .get(radii.len() / 2)
         .is_some_and(|&r| measured.widens(r))
     {
-        find_disks(image, &candidates, classes, region, measured).0
+        find_disks(image, &candidates, classes, measured).0
     } else {
         found
     };
@@ -316,7 +319,6 @@ fn find_disks(
     image: &GreyImage,
     candidates: &[(Circle, usize)],
     classes: &[RadiusRange],
-    region: Region,
     rule: RimRule,
 ) -> (Detection, Option<f64>) {
     let mut out = Detection::default();
@@ -356,19 +358,11 @@ fn find_disks(
     let mut accepted: Vec<(Refined, usize)> = Vec::new();
     for (k, (r, class)) in kept.into_iter().enumerate() {
         let c = r.circle;
-        let clash = earlier[k].iter().filter(|&&j| taken[j]).find_map(|&j| {
-            let a = &circles[j];
-            let d = (a.x - c.x).hypot(a.y - c.y);
-            let small = a.r.min(c.r);
-            if d < DUPLICATE_FRACTION * small {
-                Some(Rejection::Duplicate)
-            } else if d < a.r + c.r - MAX_OVERLAP_FRACTION * small {
-                Some(Rejection::Overlap)
-            } else {
-                None
-            }
-        });
-        match clash {
+        let clashing = earlier[k]
+            .iter()
+            .filter(|&&j| taken[j])
+            .find_map(|&j| clash(circles[j], c));
+        match clashing {
             Some(reason) => out.rejected.push(Rejected { circle: c, reason }),
             None => {
                 taken[k] = true;
@@ -411,27 +405,115 @@ fn find_disks(
             }),
         }
     }
-    let inside = region_mask(&disks, region);
-    for (disk, keep) in disks.into_iter().zip(inside) {
-        if keep {
-            out.disks.push(disk);
-        } else {
-            out.rejected.push(Rejected {
-                circle: disk.circle,
-                reason: Rejection::Outside,
-            });
-        }
-    }
-    out.disks.sort_by(|a, b| {
+    out.disks = disks;
+    sort_reading_order(&mut out.disks);
+    spread.sort_unstable_by(f64::total_cmp);
+    let scatter = spread.get(spread.len() / 2).copied();
+    (out, scatter)
+}
+
+/// Sorts disks top to bottom (by rounded y), then left to right.
+fn sort_reading_order(disks: &mut [Disk]) {
+    disks.sort_by(|a, b| {
         a.circle
             .y
             .round()
             .total_cmp(&b.circle.y.round())
             .then(a.circle.x.total_cmp(&b.circle.x))
     });
-    spread.sort_unstable_by(f64::total_cmp);
-    let scatter = spread.get(spread.len() / 2).copied();
-    (out, scatter)
+}
+
+/// Whether two circles are one disk or overlap more than soft disks do, and which.
+fn clash(a: Circle, c: Circle) -> Option<Rejection> {
+    let d = (a.x - c.x).hypot(a.y - c.y);
+    let small = a.r.min(c.r);
+    if d < DUPLICATE_FRACTION * small {
+        Some(Rejection::Duplicate)
+    } else if d < a.r + c.r - MAX_OVERLAP_FRACTION * small {
+        Some(Rejection::Overlap)
+    } else {
+        None
+    }
+}
+
+/// Adds to `found` the disks of `other` (the same picture read under another model) that clash
+/// with none of its own and that `stand_out`, and drops its rejections of them.
+pub fn add_unclashed(found: &mut Detection, other: &Detection, stand_out: impl Fn(Circle) -> bool) {
+    let added: Vec<Disk> = other
+        .disks
+        .iter()
+        .filter(|o| {
+            found
+                .disks
+                .iter()
+                .all(|f| clash(f.circle, o.circle).is_none())
+        })
+        .filter(|o| stand_out(o.circle))
+        .copied()
+        .collect();
+    found.rejected.retain(|r| {
+        added
+            .iter()
+            .all(|a| clash(a.circle, r.circle) != Some(Rejection::Duplicate))
+    });
+    found.disks.extend(added);
+    sort_reading_order(&mut found.disks);
+}
+
+/// The inside of a disk where its contrast is measured, fraction of its radius …
+const CONTRAST_INSIDE: f64 = 0.7;
+/// … and the ring around it (inner and outer radius), fraction of its radius.
+const CONTRAST_RING: (f64, f64) = (1.1, 1.5);
+
+/// How much circle `c` stands out of its surroundings in `image`: the mean grey level inside
+/// [`CONTRAST_INSIDE`] r less the mean over the ring [`CONTRAST_RING`] (grey levels, sampled on
+/// 64 directions every 0.1 r); `None` when either lies outside the picture.
+pub fn contrast(image: &GreyImage, c: Circle) -> Option<f64> {
+    const DIRECTIONS: usize = 64;
+    const STEP: f64 = 0.1;
+    let mean = |from: f64, to: f64| {
+        let (mut sum, mut n) = (0.0, 0usize);
+        for k in 0..DIRECTIONS {
+            let theta = 2.0 * std::f64::consts::PI * k as f64 / DIRECTIONS as f64;
+            let mut f = from;
+            while f <= to + 1e-9 {
+                let (x, y) = (c.x + f * c.r * theta.cos(), c.y + f * c.r * theta.sin());
+                if let Some(v) = refine::sample(image, x, y) {
+                    sum += v;
+                    n += 1;
+                }
+                f += STEP;
+            }
+        }
+        (n > 0).then(|| sum / n as f64)
+    };
+    Some(mean(0.0, CONTRAST_INSIDE)? - mean(CONTRAST_RING.0, CONTRAST_RING.1)?)
+}
+
+/// The median [`contrast`] of `disks` in `image` (`None` without any).
+pub fn median_contrast(image: &GreyImage, disks: &[Disk]) -> Option<f64> {
+    let mut values: Vec<f64> = disks
+        .iter()
+        .filter_map(|d| contrast(image, d.circle))
+        .collect();
+    values.sort_unstable_by(f64::total_cmp);
+    values.get(values.len() / 2).copied()
+}
+
+/// Moves the disks of `found` outside `region` to its rejections.
+pub fn keep_region(found: &mut Detection, region: Region) {
+    let inside = region_mask(&found.disks, region);
+    let disks = std::mem::take(&mut found.disks);
+    for (disk, keep) in disks.into_iter().zip(inside) {
+        if keep {
+            found.disks.push(disk);
+        } else {
+            found.rejected.push(Rejected {
+                circle: disk.circle,
+                reason: Rejection::Outside,
+            });
+        }
+    }
 }
 
 /// Which disks lie in `region`.
@@ -491,6 +573,63 @@ mod tests {
                 .iter()
                 .any(|d| (px - d[0]).powi(2) + (py - d[1]).powi(2) <= d[2] * d[2])
         })
+    }
+
+    #[test]
+    fn another_models_disk_joins_only_where_it_stands_out_and_clashes_with_none() {
+        // Bright disks at x = 40 and 100 on a dark picture; the other model reads both again
+        // (one 3 px off), a third at x = 160 where the picture is blank, and one overlapping.
+        let image = picture(200, 80, &[[40.0, 40.0, 20.0], [100.0, 40.0, 20.0]]);
+        let disk = |x: f64, r: f64| Disk {
+            circle: Circle { x, y: 40.0, r },
+            class: 0,
+            edge: false,
+            support: 0.9,
+        };
+        let mut found = Detection {
+            disks: vec![disk(40.0, 20.0)],
+            rejected: vec![Rejected {
+                circle: Circle {
+                    x: 101.0,
+                    y: 41.0,
+                    r: 19.0,
+                },
+                reason: Rejection::WeakRim,
+            }],
+            ..Detection::default()
+        };
+        let other = Detection {
+            disks: vec![
+                disk(43.0, 20.0),
+                disk(100.0, 20.0),
+                disk(160.0, 20.0),
+                disk(70.0, 20.0),
+            ],
+            ..Detection::default()
+        };
+        let typical = median_contrast(&image, &found.disks).unwrap();
+        assert!(
+            typical > 0.5,
+            "a bright disk on black stands out: {typical}"
+        );
+        assert!(
+            contrast(
+                &image,
+                Circle {
+                    x: 160.0,
+                    y: 40.0,
+                    r: 20.0
+                }
+            )
+            .unwrap()
+                < 0.1
+        );
+        add_unclashed(&mut found, &other, |c| {
+            contrast(&image, c).is_some_and(|k| k >= typical)
+        });
+        let xs: Vec<f64> = found.disks.iter().map(|d| d.circle.x).collect();
+        assert_eq!(xs, [40.0, 100.0]);
+        assert!(found.rejected.is_empty(), "{:?}", found.rejected);
     }
 
     #[test]

@@ -258,8 +258,11 @@ pub fn find(
         });
     }
     // Each model on its own picture (the light field's inverted); the one that finds the most
-    // disks wins, the first listed on a tie.
-    let mut best: Option<(PictureKind, GreyImage, Detection)> = None;
+    // disks in the region wins, the first listed on a tie. A disk another model reads where the
+    // winner finds none joins it when it stands out in the winner's picture: a light-field
+    // model sees a disk's outline, a bright-field one the edge of its face inside a dark side
+    // wall, and at a container's walls only one of them shows.
+    let mut reads: Vec<(PictureKind, GreyImage, Detection, usize)> = Vec::new();
     let mut last_error = None;
     for kind in settings.picture.candidates(partner) {
         let picture = kind.view(detect_on);
@@ -269,20 +272,29 @@ pub fn find(
             settings.region,
             kind.foreground(),
         ) {
-            Ok(d) => {
-                if best
-                    .as_ref()
-                    .map_or(true, |b| d.disks.len() > b.2.disks.len())
-                {
-                    best = Some((kind, picture, d));
-                }
+            Ok(read) => {
+                let mut inside = read.clone();
+                disks::keep_region(&mut inside, settings.region);
+                let count = inside.disks.len();
+                reads.push((kind, picture, read, count));
             }
             Err(e) => last_error = Some(e),
         }
     }
-    let Some((picture_kind, detect_on, detection)) = best else {
+    let Some(winner) = (0..reads.len()).reduce(|b, k| if reads[k].3 > reads[b].3 { k } else { b })
+    else {
         return Err(last_error.expect("one model at least was tried"));
     };
+    let (picture_kind, detect_on, mut detection, _) = reads.swap_remove(winner);
+    let mut inside = detection.clone();
+    disks::keep_region(&mut inside, settings.region);
+    let typical = disks::median_contrast(&detect_on, &inside.disks);
+    for (_, _, other, _) in &reads {
+        disks::add_unclashed(&mut detection, other, |c| {
+            typical.is_some_and(|t| disks::contrast(&detect_on, c).is_some_and(|k| k >= t))
+        });
+    }
+    disks::keep_region(&mut detection, settings.region);
     let detect_on = &detect_on;
     let foreground = picture_kind.foreground();
     let mut rule = settings.contacts;

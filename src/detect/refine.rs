@@ -92,7 +92,7 @@ impl RimRule {
 
 /// Bilinear intensity at (x, y) in pixel coordinates (pixel centres at half-integers), or
 /// `None` outside the image.
-pub(super) fn sample(image: &GreyImage, x: f64, y: f64) -> Option<f64> {
+pub(crate) fn sample(image: &GreyImage, x: f64, y: f64) -> Option<f64> {
     let (u, v) = (x - 0.5, y - 0.5);
     if u < 0.0 || v < 0.0 {
         return None;

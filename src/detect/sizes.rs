@@ -91,7 +91,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
                     min: radius / SCAN_STEP / factor,
                     max: radius * SCAN_STEP / factor,
                 };
-                let Ok(found) = disks::detect(
+                let Ok(mut found) = disks::detect(
                     &kind.view(&shrunk),
                     &[class],
                     Region::LargestCluster,
@@ -99,6 +99,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
                 ) else {
                     continue;
                 };
+                disks::keep_region(&mut found, Region::LargestCluster);
                 let covered: f64 = found
                     .disks
                     .iter()
@@ -135,12 +136,13 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
         min: (best_radius / SPAN).max(SCAN_FIRST_PX),
         max: (best_radius * SPAN).min(side / 2.0),
     };
-    let found = disks::detect(
+    let mut found = disks::detect(
         &picture.view(image),
         &[class],
         Region::LargestCluster,
         picture.foreground(),
     )?;
+    disks::keep_region(&mut found, Region::LargestCluster);
     let mut radii: Vec<f64> = found.disks.iter().map(|d| d.circle.r).collect();
     if radii.len() < MIN_DISKS {
         return Err(no_sizes(radii.len()));
