@@ -84,6 +84,8 @@ pub struct Detection {
     pub rejected: Vec<Rejected>,
     /// The parallax between the disks' faces, where the picture shows one.
     pub parallax: Option<Parallax>,
+    /// What the rims of its disks showed (`None` where no candidate had a rim).
+    pub rule: Option<RimRule>,
 }
 
 /// Smallest support (fraction of free rays on the rim) of a kept disk.
@@ -310,6 +312,7 @@ pub fn detect(
         found
     };
     found.parallax = seen;
+    found.rule = Some(measured);
     Ok(found)
 }
 
@@ -356,6 +359,7 @@ fn find_disks(
     }
     let mut taken = vec![false; circles.len()];
     let mut accepted: Vec<(Refined, usize)> = Vec::new();
+    let mut clashed: Vec<(Refined, usize, Rejection)> = Vec::new();
     for (k, (r, class)) in kept.into_iter().enumerate() {
         let c = r.circle;
         let clashing = earlier[k]
@@ -363,7 +367,7 @@ fn find_disks(
             .filter(|&&j| taken[j])
             .find_map(|&j| clash(circles[j], c));
         match clashing {
-            Some(reason) => out.rejected.push(Rejected { circle: c, reason }),
+            Some(reason) => clashed.push((r, class, reason)),
             None => {
                 taken[k] = true;
                 accepted.push((r, class));
@@ -405,11 +409,57 @@ fn find_disks(
             }),
         }
     }
+    // A circle that clashed only with circles the second pass dropped (a circle in a gap
+    // supported better than the disk beside it in the first pass) is tried again.
+    let free = unclashed(&disks, &clashed);
+    for ((first, class, reason), free) in clashed.into_iter().zip(free) {
+        let c = first.circle;
+        let again = free
+            .then(|| {
+                let neighbours: Vec<Circle> = disks
+                    .iter()
+                    .map(|d| d.circle)
+                    .filter(|d| (d.x - c.x).hypot(d.y - c.y) < d.r + c.r + smallest_slack(&[*d, c]))
+                    .collect();
+                refine::refine(image, c, &neighbours, rule)
+            })
+            .flatten()
+            .filter(|r| rim_shown(r) && disks.iter().all(|d| clash(d.circle, r.circle).is_none()));
+        match again {
+            Some(r) => {
+                spread.push(r.residual_px);
+                disks.push(Disk {
+                    circle: r.circle,
+                    class,
+                    edge: cut_by_edge(r.circle),
+                    support: r.support,
+                });
+            }
+            None => out.rejected.push(Rejected { circle: c, reason }),
+        }
+    }
     out.disks = disks;
     sort_reading_order(&mut out.disks);
     spread.sort_unstable_by(f64::total_cmp);
     let scatter = spread.get(spread.len() / 2).copied();
     (out, scatter)
+}
+
+/// For each of the `clashed` circles, whether it clashes with none of `disks`.
+fn unclashed(disks: &[Disk], clashed: &[(Refined, usize, Rejection)]) -> Vec<bool> {
+    let circles: Vec<Circle> = disks
+        .iter()
+        .map(|d| d.circle)
+        .chain(clashed.iter().map(|c| c.0.circle))
+        .collect();
+    let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
+    let mut free = vec![true; clashed.len()];
+    for (a, b) in close_pairs(&circles, 2.0 * max_r, |a, b| circles[a].r + circles[b].r) {
+        if a < disks.len() && b >= disks.len() && clash(circles[a], circles[b]).is_some() {
+            free[b - disks.len()] = false;
+        }
+    }
+    free
 }
 
 /// Sorts disks top to bottom (by rounded y), then left to right.
@@ -437,27 +487,54 @@ fn clash(a: Circle, c: Circle) -> Option<Rejection> {
 }
 
 /// Adds to `found` the disks of `other` (the same picture read under another model) that clash
-/// with none of its own and that `stand_out`, and drops its rejections of them.
-pub fn add_unclashed(found: &mut Detection, other: &Detection, stand_out: impl Fn(Circle) -> bool) {
-    let added: Vec<Disk> = other
-        .disks
-        .iter()
-        .filter(|o| {
+/// with none of its own, as `adopt` takes them (`None` leaves one out), and drops its
+/// rejections of them.
+pub fn add_unclashed(
+    found: &mut Detection,
+    other: &Detection,
+    adopt: impl Fn(&Detection, &Disk) -> Option<Disk>,
+) {
+    for disk in &other.disks {
+        let unclashed = |d: &Disk| {
             found
                 .disks
                 .iter()
-                .all(|f| clash(f.circle, o.circle).is_none())
-        })
-        .filter(|o| stand_out(o.circle))
-        .copied()
-        .collect();
-    found.rejected.retain(|r| {
-        added
-            .iter()
-            .all(|a| clash(a.circle, r.circle) != Some(Rejection::Duplicate))
-    });
-    found.disks.extend(added);
+                .all(|f| clash(f.circle, d.circle).is_none())
+        };
+        let Some(added) = unclashed(disk).then(|| adopt(found, disk)).flatten() else {
+            continue;
+        };
+        if unclashed(&added) {
+            found
+                .rejected
+                .retain(|r| clash(added.circle, r.circle) != Some(Rejection::Duplicate));
+            found.disks.push(added);
+        }
+    }
     sort_reading_order(&mut found.disks);
+}
+
+/// `disk` read again in `image` as `found`'s disks were, among them: refined under their rule
+/// and kept if its rim shows, else `disk` as it is.
+pub fn reread(image: &GreyImage, found: &Detection, disk: &Disk) -> Disk {
+    let c = disk.circle;
+    let Some(rule) = found.rule else {
+        return *disk;
+    };
+    let neighbours: Vec<Circle> = found
+        .disks
+        .iter()
+        .map(|d| d.circle)
+        .filter(|d| (d.x - c.x).hypot(d.y - c.y) < d.r + c.r + smallest_slack(&[*d, c]))
+        .collect();
+    match refine::refine(image, c, &neighbours, rule).filter(rim_shown) {
+        Some(r) => Disk {
+            circle: r.circle,
+            support: r.support,
+            ..*disk
+        },
+        None => *disk,
+    }
 }
 
 /// The inside of a disk where its contrast is measured, fraction of its radius …
@@ -624,8 +701,10 @@ mod tests {
             .unwrap()
                 < 0.1
         );
-        add_unclashed(&mut found, &other, |c| {
-            contrast(&image, c).is_some_and(|k| k >= typical)
+        add_unclashed(&mut found, &other, |_, d| {
+            contrast(&image, d.circle)
+                .is_some_and(|k| k >= typical)
+                .then_some(*d)
         });
         let xs: Vec<f64> = found.disks.iter().map(|d| d.circle.x).collect();
         assert_eq!(xs, [40.0, 100.0]);

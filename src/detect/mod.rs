@@ -290,8 +290,10 @@ pub fn find(
     disks::keep_region(&mut inside, settings.region);
     let typical = disks::median_contrast(&detect_on, &inside.disks);
     for (_, _, other, _) in &reads {
-        disks::add_unclashed(&mut detection, other, |c| {
-            typical.is_some_and(|t| disks::contrast(&detect_on, c).is_some_and(|k| k >= t))
+        disks::add_unclashed(&mut detection, other, |found, disk| {
+            let stands_out = typical
+                .is_some_and(|t| disks::contrast(&detect_on, disk.circle).is_some_and(|k| k >= t));
+            stands_out.then(|| disks::reread(&detect_on, found, disk))
         });
     }
     disks::keep_region(&mut detection, settings.region);
