@@ -303,11 +303,14 @@ pub fn detect(
         scatter_px: scatter_px.unwrap_or(0.0),
         ..sharp
     };
+    // A disk the sharper read found stays found where the wider tolerance saw another circle.
     let mut found = if radii
         .get(radii.len() / 2)
         .is_some_and(|&r| measured.widens(r))
     {
-        find_disks(image, &candidates, classes, measured).0
+        let mut wider = find_disks(image, &candidates, classes, measured).0;
+        add_unclashed(&mut wider, &found, |_, d| Some(*d));
+        wider
     } else {
         found
     };
@@ -514,27 +517,22 @@ pub fn add_unclashed(
     sort_reading_order(&mut found.disks);
 }
 
-/// `disk` read again in `image` as `found`'s disks were, among them: refined under their rule
-/// and kept if its rim shows, else `disk` as it is.
-pub fn reread(image: &GreyImage, found: &Detection, disk: &Disk) -> Disk {
+/// `disk` read again in `image` as `found`'s disks were, among them: refined under their rule,
+/// where its rim shows.
+pub fn reread(image: &GreyImage, found: &Detection, disk: &Disk) -> Option<Disk> {
     let c = disk.circle;
-    let Some(rule) = found.rule else {
-        return *disk;
-    };
     let neighbours: Vec<Circle> = found
         .disks
         .iter()
         .map(|d| d.circle)
         .filter(|d| (d.x - c.x).hypot(d.y - c.y) < d.r + c.r + smallest_slack(&[*d, c]))
         .collect();
-    match refine::refine(image, c, &neighbours, rule).filter(rim_shown) {
-        Some(r) => Disk {
-            circle: r.circle,
-            support: r.support,
-            ..*disk
-        },
-        None => *disk,
-    }
+    let r = refine::refine(image, c, &neighbours, found.rule?).filter(rim_shown)?;
+    Some(Disk {
+        circle: r.circle,
+        support: r.support,
+        ..*disk
+    })
 }
 
 /// The inside of a disk where its contrast is measured, fraction of its radius …
@@ -567,14 +565,15 @@ pub fn contrast(image: &GreyImage, c: Circle) -> Option<f64> {
     Some(mean(0.0, CONTRAST_INSIDE)? - mean(CONTRAST_RING.0, CONTRAST_RING.1)?)
 }
 
-/// The median [`contrast`] of `disks` in `image` (`None` without any).
-pub fn median_contrast(image: &GreyImage, disks: &[Disk]) -> Option<f64> {
+/// How much most of `disks` stand out in `image`: the 10th percentile of their [`contrast`]
+/// (`None` without any).
+pub fn common_contrast(image: &GreyImage, disks: &[Disk]) -> Option<f64> {
     let mut values: Vec<f64> = disks
         .iter()
         .filter_map(|d| contrast(image, d.circle))
         .collect();
     values.sort_unstable_by(f64::total_cmp);
-    values.get(values.len() / 2).copied()
+    values.get(values.len() / 10).copied()
 }
 
 /// Moves the disks of `found` outside `region` to its rejections.
@@ -684,7 +683,7 @@ mod tests {
             ],
             ..Detection::default()
         };
-        let typical = median_contrast(&image, &found.disks).unwrap();
+        let typical = common_contrast(&image, &found.disks).unwrap();
         assert!(
             typical > 0.5,
             "a bright disk on black stands out: {typical}"

@@ -259,9 +259,10 @@ pub fn find(
     }
     // Each model on its own picture (the light field's inverted); the one that finds the most
     // disks in the region wins, the first listed on a tie. A disk another model reads where the
-    // winner finds none joins it when it stands out in the winner's picture: a light-field
-    // model sees a disk's outline, a bright-field one the edge of its face inside a dark side
-    // wall, and at a container's walls only one of them shows.
+    // winner finds none joins it when the winner's picture confirms it: its rim shows there
+    // (it is read again), or it stands out of its surroundings as the winner's disks commonly
+    // do. A light-field model sees a disk's outline, a bright-field one the edge of its face
+    // inside a dark side wall, and at a container's walls only one of them shows.
     let mut reads: Vec<(PictureKind, GreyImage, Detection, usize)> = Vec::new();
     let mut last_error = None;
     for kind in settings.picture.candidates(partner) {
@@ -288,12 +289,13 @@ pub fn find(
     let (picture_kind, detect_on, mut detection, _) = reads.swap_remove(winner);
     let mut inside = detection.clone();
     disks::keep_region(&mut inside, settings.region);
-    let typical = disks::median_contrast(&detect_on, &inside.disks);
+    let common = disks::common_contrast(&detect_on, &inside.disks);
     for (_, _, other, _) in &reads {
         disks::add_unclashed(&mut detection, other, |found, disk| {
-            let stands_out = typical
-                .is_some_and(|t| disks::contrast(&detect_on, disk.circle).is_some_and(|k| k >= t));
-            stands_out.then(|| disks::reread(&detect_on, found, disk))
+            let stands_out = common.is_some_and(|t| {
+                t > 0.0 && disks::contrast(&detect_on, disk.circle).is_some_and(|k| k >= t)
+            });
+            disks::reread(&detect_on, found, disk).or(stands_out.then_some(*disk))
         });
     }
     disks::keep_region(&mut detection, settings.region);
