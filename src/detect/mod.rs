@@ -143,8 +143,9 @@ pub struct DetectSettings {
     /// What the detection picture shows.
     pub picture: PictureKind,
     /// The contact rule; without a darkness limit of its own, a bright-field picture gets
-    /// [`contacts::DEFAULT_DARKNESS_MAX`] (fringes make a polarized disk's inside uneven, so
-    /// the gap test is off there).
+    /// [`contacts::DEFAULT_DARKNESS_MAX`] unless it is the stress picture too (fringes make a
+    /// polarized disk's inside uneven and look like gaps beside loaded contacts, so the gap
+    /// test is off there).
     pub contacts: ContactRule,
 }
 
@@ -263,6 +264,9 @@ pub fn find(
     // (it is read again), or it stands out of its surroundings as the winner's disks commonly
     // do. A light-field model sees a disk's outline, a bright-field one the edge of its face
     // inside a dark side wall, and at a container's walls only one of them shows.
+    // Where the detection picture is the stress picture itself, a fringe beside a loaded
+    // contact looks like a gap: the gap test would drop the contacts that carry load.
+    let fringed = !partner && detect_on.data == stress.data;
     let mut reads: Vec<(PictureKind, GreyImage, Detection, usize)> = Vec::new();
     let mut last_error = None;
     for kind in settings.picture.candidates(partner) {
@@ -302,7 +306,7 @@ pub fn find(
     let detect_on = &detect_on;
     let foreground = picture_kind.foreground();
     let mut rule = settings.contacts;
-    if foreground == Foreground::LocalMean && rule.darkness_max.is_none() {
+    if foreground == Foreground::LocalMean && !fringed && rule.darkness_max.is_none() {
         rule.darkness_max = Some(contacts::DEFAULT_DARKNESS_MAX);
     }
     if detection.disks.is_empty() {
