@@ -413,8 +413,12 @@ fn find_disks(
         }
     }
     // A circle that clashed only with circles the second pass dropped (a circle in a gap
-    // supported better than the disk beside it in the first pass) is tried again.
+    // supported better than the disk beside it in the first pass) is tried again, and kept where
+    // its rim shows and it stands out as the kept disks commonly do (a circle in an empty
+    // corner, ringed by the rims of its neighbours, does not).
     let free = unclashed(&disks, &clashed);
+    let common = common_contrast(image, &disks).filter(|&t| t > 0.0);
+    let stands_out = |c: Circle| common.is_none_or(|t| contrast(image, c).is_some_and(|k| k >= t));
     for ((first, class, reason), free) in clashed.into_iter().zip(free) {
         let c = first.circle;
         let again = free
@@ -427,7 +431,11 @@ fn find_disks(
                 refine::refine(image, c, &neighbours, rule)
             })
             .flatten()
-            .filter(|r| rim_shown(r) && disks.iter().all(|d| clash(d.circle, r.circle).is_none()));
+            .filter(|r| {
+                rim_shown(r)
+                    && stands_out(r.circle)
+                    && disks.iter().all(|d| clash(d.circle, r.circle).is_none())
+            });
         match again {
             Some(r) => {
                 spread.push(r.residual_px);
