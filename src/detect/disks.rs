@@ -418,7 +418,8 @@ fn find_disks(
     // corner, ringed by the rims of its neighbours, does not).
     let free = unclashed(&disks, &clashed);
     let common = common_contrast(image, &disks).filter(|&t| t > 0.0);
-    let stands_out = |c: Circle| common.is_none_or(|t| contrast(image, c).is_some_and(|k| k >= t));
+    let stands_out =
+        |c: Circle| common.map_or(true, |t| contrast(image, c).is_some_and(|k| k >= t));
     for ((first, class, reason), free) in clashed.into_iter().zip(free) {
         let c = first.circle;
         let again = free
