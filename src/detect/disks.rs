@@ -275,9 +275,7 @@ pub fn detect(
         parallax: Parallax::NONE,
     };
     let (mut found, mut scatter_px) = find_disks(image, &candidates, classes, sharp);
-    let mut packing = found.clone();
-    keep_region(&mut packing, region);
-    let circles: Vec<Circle> = packing.disks.iter().map(|d| d.circle).collect();
+    let circles: Vec<Circle> = disks_in(&found, region).iter().map(|d| d.circle).collect();
     let neighbours = neighbour_lists(&circles, smallest_slack(&circles));
     let mut seen = parallax::measure(image, &circles, &neighbours, min_fall);
     if let Some(parallax) = seen {
@@ -417,24 +415,15 @@ fn find_disks(
     // its rim shows and it stands out as the kept disks commonly do (a circle in an empty
     // corner, ringed by the rims of its neighbours, does not).
     let free = unclashed(&disks, &clashed);
-    let common = common_contrast(image, &disks).filter(|&t| t > 0.0);
-    let stands_out =
-        |c: Circle| common.map_or(true, |t| contrast(image, c).is_some_and(|k| k >= t));
+    let common = common_contrast(image, &disks);
     for ((first, class, reason), free) in clashed.into_iter().zip(free) {
         let c = first.circle;
         let again = free
-            .then(|| {
-                let neighbours: Vec<Circle> = disks
-                    .iter()
-                    .map(|d| d.circle)
-                    .filter(|d| (d.x - c.x).hypot(d.y - c.y) < d.r + c.r + smallest_slack(&[*d, c]))
-                    .collect();
-                refine::refine(image, c, &neighbours, rule)
-            })
+            .then(|| refine::refine(image, c, &neighbours_among(c, &disks), rule))
             .flatten()
             .filter(|r| {
                 rim_shown(r)
-                    && stands_out(r.circle)
+                    && common.map_or(true, |t| stands_out(image, r.circle, t))
                     && disks.iter().all(|d| clash(d.circle, r.circle).is_none())
             });
         match again {
@@ -530,18 +519,22 @@ pub fn add_unclashed(
 /// where its rim shows.
 pub fn reread(image: &GreyImage, found: &Detection, disk: &Disk) -> Option<Disk> {
     let c = disk.circle;
-    let neighbours: Vec<Circle> = found
-        .disks
-        .iter()
-        .map(|d| d.circle)
-        .filter(|d| (d.x - c.x).hypot(d.y - c.y) < d.r + c.r + smallest_slack(&[*d, c]))
-        .collect();
-    let r = refine::refine(image, c, &neighbours, found.rule?).filter(rim_shown)?;
+    let r = refine::refine(image, c, &neighbours_among(c, &found.disks), found.rule?)
+        .filter(rim_shown)?;
     Some(Disk {
         circle: r.circle,
         support: r.support,
         ..*disk
     })
+}
+
+/// The circles of `disks` within the refinement's slack of touching `c`.
+fn neighbours_among(c: Circle, disks: &[Disk]) -> Vec<Circle> {
+    disks
+        .iter()
+        .map(|d| d.circle)
+        .filter(|d| (d.x - c.x).hypot(d.y - c.y) < d.r + c.r + smallest_slack(&[*d, c]))
+        .collect()
 }
 
 /// The inside of a disk where its contrast is measured, fraction of its radius …
@@ -574,15 +567,21 @@ pub fn contrast(image: &GreyImage, c: Circle) -> Option<f64> {
     Some(mean(0.0, CONTRAST_INSIDE)? - mean(CONTRAST_RING.0, CONTRAST_RING.1)?)
 }
 
-/// How much most of `disks` stand out in `image`: the 10th percentile of their [`contrast`]
-/// (`None` without any).
+/// How much most of `disks` stand out in `image`: the 10th percentile of their [`contrast`],
+/// where it is positive (`None` without disks, or where they do not stand out by their
+/// insides, as in a dark-field picture whose disks glow at their rims).
 pub fn common_contrast(image: &GreyImage, disks: &[Disk]) -> Option<f64> {
     let mut values: Vec<f64> = disks
         .iter()
         .filter_map(|d| contrast(image, d.circle))
         .collect();
     values.sort_unstable_by(f64::total_cmp);
-    values.get(values.len() / 10).copied()
+    values.get(values.len() / 10).copied().filter(|&t| t > 0.0)
+}
+
+/// Whether circle `c` stands out in `image` at least as much as `common` ([`common_contrast`]).
+pub fn stands_out(image: &GreyImage, c: Circle, common: f64) -> bool {
+    contrast(image, c).is_some_and(|k| k >= common)
 }
 
 /// Moves the disks of `found` outside `region` to its rejections.
@@ -599,6 +598,17 @@ pub fn keep_region(found: &mut Detection, region: Region) {
             });
         }
     }
+}
+
+/// The disks of `found` in `region`.
+pub fn disks_in(found: &Detection, region: Region) -> Vec<Disk> {
+    let inside = region_mask(&found.disks, region);
+    found
+        .disks
+        .iter()
+        .zip(inside)
+        .filter_map(|(d, keep)| keep.then_some(*d))
+        .collect()
 }
 
 /// Which disks lie in `region`.

@@ -267,7 +267,7 @@ pub fn find(
     // Where the detection picture is the stress picture itself, a fringe beside a loaded
     // contact looks like a gap: the gap test would drop the contacts that carry load.
     let fringed = !partner && detect_on.data == stress.data;
-    let mut reads: Vec<(PictureKind, GreyImage, Detection, usize)> = Vec::new();
+    let mut reads: Vec<(PictureKind, GreyImage, Detection, Vec<disks::Disk>)> = Vec::new();
     let mut last_error = None;
     for kind in settings.picture.candidates(partner) {
         let picture = kind.view(detect_on);
@@ -278,27 +278,26 @@ pub fn find(
             kind.foreground(),
         ) {
             Ok(read) => {
-                let mut inside = read.clone();
-                disks::keep_region(&mut inside, settings.region);
-                let count = inside.disks.len();
-                reads.push((kind, picture, read, count));
+                let inside = disks::disks_in(&read, settings.region);
+                reads.push((kind, picture, read, inside));
             }
             Err(e) => last_error = Some(e),
         }
     }
-    let Some(winner) = (0..reads.len()).reduce(|b, k| if reads[k].3 > reads[b].3 { k } else { b })
-    else {
+    let Some(winner) = (0..reads.len()).reduce(|b, k| {
+        if reads[k].3.len() > reads[b].3.len() {
+            k
+        } else {
+            b
+        }
+    }) else {
         return Err(last_error.expect("one model at least was tried"));
     };
-    let (picture_kind, detect_on, mut detection, _) = reads.swap_remove(winner);
-    let mut inside = detection.clone();
-    disks::keep_region(&mut inside, settings.region);
-    let common = disks::common_contrast(&detect_on, &inside.disks);
+    let (picture_kind, detect_on, mut detection, inside) = reads.swap_remove(winner);
+    let common = disks::common_contrast(&detect_on, &inside);
     for (_, _, other, _) in &reads {
         disks::add_unclashed(&mut detection, other, |found, disk| {
-            let stands_out = common.is_some_and(|t| {
-                t > 0.0 && disks::contrast(&detect_on, disk.circle).is_some_and(|k| k >= t)
-            });
+            let stands_out = common.is_some_and(|t| disks::stands_out(&detect_on, disk.circle, t));
             disks::reread(&detect_on, found, disk).or(stands_out.then_some(*disk))
         });
     }
