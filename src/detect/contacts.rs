@@ -136,7 +136,8 @@ pub fn contacts(
     close_pairs(&circles, 2.0 * (max_r + max_bulge) + rule.tol_px, |i, j| {
         let (a, b) = (circles[i], circles[j]);
         let theta = (b.y - a.y).atan2(b.x - a.x);
-        let slack = parallax.bulge(a.x, a.y, theta) + parallax.bulge(b.x, b.y, theta);
+        let n = (theta.cos(), theta.sin());
+        let slack = parallax.bulge(a.x, a.y, n) + parallax.bulge(b.x, b.y, n);
         a.r + b.r + rule.tol_px + slack
     })
     .into_iter()

@@ -58,10 +58,10 @@ impl Parallax {
     }
 
     /// How far the outline of a disk at (x, y) lies outside its mid-plane circle along the
-    /// direction `theta`: |**u**·**n**|/2, pixels.
-    pub fn bulge(&self, x: f64, y: f64, theta: f64) -> f64 {
+    /// unit direction **n** = (cos θ, sin θ): |**u**·**n**|/2, pixels.
+    pub fn bulge(&self, x: f64, y: f64, (cos, sin): (f64, f64)) -> f64 {
         let [ux, uy] = self.offset(x, y);
-        0.5 * (ux * theta.cos() + uy * theta.sin()).abs()
+        0.5 * (ux * cos + uy * sin).abs()
     }
 }
 

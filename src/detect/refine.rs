@@ -97,48 +97,51 @@ pub(crate) fn sample(image: &GreyImage, x: f64, y: f64) -> Option<f64> {
     if u < 0.0 || v < 0.0 {
         return None;
     }
-    let (c, r) = (u.floor() as usize, v.floor() as usize);
-    if c + 1 >= image.width || r + 1 >= image.height {
+    // u, v ≥ 0, so truncation is the floor (without a libm call on the hottest path).
+    let (c, r) = (u as usize, v as usize);
+    let w = image.width;
+    if c + 1 >= w || r + 1 >= image.height {
         return None;
     }
     let (a, b) = (u - c as f64, v - r as f64);
-    let at = |cc: usize, rr: usize| image.data[rr * image.width + cc] as f64;
+    let i = r * w + c;
+    let at = |k: usize| image.data[k] as f64;
     Some(
-        (1.0 - a) * (1.0 - b) * at(c, r)
-            + a * (1.0 - b) * at(c + 1, r)
-            + (1.0 - a) * b * at(c, r + 1)
-            + a * b * at(c + 1, r + 1),
+        (1.0 - a) * (1.0 - b) * at(i)
+            + a * (1.0 - b) * at(i + 1)
+            + (1.0 - a) * b * at(i + w)
+            + a * b * at(i + w + 1),
     )
 }
 
-/// The rim along the ray at angle `theta` from `c`, searched within `half` pixels of c.r:
-/// (distance from the centre, steepness of the fall in intensity per pixel), or `None` off
-/// the image or without a fall.
-fn rim_on_ray(image: &GreyImage, c: Circle, theta: f64, half: f64) -> Option<(f64, f64)> {
+/// The rim along the ray in direction (cos θ, sin θ) = `dir` from `c`, searched within `half`
+/// pixels of c.r: (distance from the centre, steepness of the fall in intensity per pixel), or
+/// `None` off the image or without a fall. `values` is scratch space for the samples.
+fn rim_on_ray(
+    image: &GreyImage,
+    c: Circle,
+    dir: (f64, f64),
+    half: f64,
+    values: &mut Vec<f64>,
+) -> Option<(f64, f64)> {
     const STEP: f64 = 0.5;
-    let (dx, dy) = (theta.cos(), theta.sin());
+    let (dx, dy) = dir;
     let n = (2.0 * half / STEP) as usize + 1;
     let start = (c.r - half).max(1.0);
-    let mut values = Vec::with_capacity(n);
+    values.clear();
     for k in 0..n {
         let s = start + k as f64 * STEP;
         values.push(sample(image, c.x + s * dx, c.y + s * dy)?);
     }
-    // Fall over ±1 px (two steps each side) at every sample.
-    let fall: Vec<f64> = (0..n)
-        .map(|k| {
-            if k < 2 || k + 2 >= n {
-                f64::NEG_INFINITY
-            } else {
-                (values[k - 2] - values[k + 2]) / (4.0 * STEP)
-            }
-        })
-        .collect();
-    let (best, &peak) = fall.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
+    // Fall over ±1 px (two steps each side) at every sample; the steepest, the last of equals.
+    let fall = |k: usize| (values[k - 2] - values[k + 2]) / (4.0 * STEP);
+    let (best, peak) = (2..n.saturating_sub(2))
+        .map(|k| (k, fall(k)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
     if peak <= 0.0 || best < 3 || best + 3 >= n {
         return None;
     }
-    let (fm, fp) = (fall[best - 1], fall[best + 1]);
+    let (fm, fp) = (fall(best - 1), fall(best + 1));
     let curvature = fm - 2.0 * peak + fp;
     let offset = if curvature < 0.0 {
         (0.5 * (fm - fp) / curvature).clamp(-0.5, 0.5)
@@ -167,19 +170,29 @@ fn kasa_fit(points: &[(f64, f64)]) -> Option<Circle> {
     })
 }
 
+/// The upper median of `values` (reordered; not empty).
+fn median(values: &mut [f64]) -> f64 {
+    let mid = values.len() / 2;
+    *values.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
 /// Geometric circle fit with Tukey-biweight weights, from `start`; also returns the robust
 /// residual scale.
 fn robust_fit(points: &[(f64, f64)], start: Circle) -> Option<(Circle, f64)> {
     let mut c = start;
     let mut scale = 0.0;
+    let mut residuals = Vec::with_capacity(points.len());
+    let mut abs = Vec::with_capacity(points.len());
     for _ in 0..15 {
-        let residuals: Vec<f64> = points
-            .iter()
-            .map(|&(x, y)| ((x - c.x).powi(2) + (y - c.y).powi(2)).sqrt() - c.r)
-            .collect();
-        let mut abs: Vec<f64> = residuals.iter().map(|e| e.abs()).collect();
-        abs.sort_unstable_by(f64::total_cmp);
-        scale = (1.4826 * abs[abs.len() / 2]).max(0.05);
+        residuals.clear();
+        residuals.extend(
+            points
+                .iter()
+                .map(|&(x, y)| ((x - c.x).powi(2) + (y - c.y).powi(2)).sqrt() - c.r),
+        );
+        abs.clear();
+        abs.extend(residuals.iter().map(|e| e.abs()));
+        scale = (1.4826 * median(&mut abs)).max(0.05);
         let mut jtj = Matrix3::<f64>::zeros();
         let mut jte = Vector3::<f64>::zeros();
         for (&(x, y), &e) in points.iter().zip(&residuals) {
@@ -226,12 +239,11 @@ const LATER_WINDOW: f64 = 0.12;
 /// Smallest half-width of the search window, pixels.
 const MIN_WINDOW_PX: f64 = 3.0;
 
-/// The rays cast around a circle: how many, and the directions of the neighbours facing it, whose
-/// rays are masked within `alpha` of them.
+/// The rays cast around a circle: how many, and the directions (cos θ, sin θ) of those not
+/// facing a neighbour (rays within `alpha` of a facing neighbour's direction are masked).
 struct Rays {
     count: usize,
-    facing: Vec<f64>,
-    alpha: f64,
+    unmasked: Vec<(f64, f64)>,
 }
 
 impl Rays {
@@ -239,7 +251,7 @@ impl Rays {
         let alpha = (2.0 / start.r)
             .sqrt()
             .clamp(MASK_HALF_ANGLE.0, MASK_HALF_ANGLE.1);
-        let facing = neighbours
+        let facing: Vec<f64> = neighbours
             .iter()
             .filter(|n| {
                 let d = ((n.x - start.x).powi(2) + (n.y - start.y).powi(2)).sqrt();
@@ -249,11 +261,17 @@ impl Rays {
             .collect();
         let count = ((2.0 * std::f64::consts::PI * start.r / RAY_SPACING_PX).round() as usize)
             .clamp(RAYS.0, RAYS.1);
-        Rays {
-            count,
-            facing,
-            alpha,
-        }
+        let unmasked = (0..count)
+            .map(|k| 2.0 * std::f64::consts::PI * k as f64 / count as f64)
+            .filter(|&theta| {
+                !facing.iter().any(|&phi| {
+                    let d = (theta - phi).rem_euclid(2.0 * std::f64::consts::PI);
+                    d.min(2.0 * std::f64::consts::PI - d) < alpha
+                })
+            })
+            .map(|theta| (theta.cos(), theta.sin()))
+            .collect();
+        Rays { count, unmasked }
     }
 
     /// The rim points of the free rays from `c`, searched within `half` pixels of its outline
@@ -264,22 +282,18 @@ impl Rays {
         let mut points = Vec::with_capacity(self.count);
         let mut outline_points = Vec::with_capacity(self.count);
         let mut free = 0;
-        for k in 0..self.count {
-            let theta = 2.0 * std::f64::consts::PI * k as f64 / self.count as f64;
-            let blocked = self.facing.iter().any(|&phi| {
-                let d = (theta - phi).rem_euclid(2.0 * std::f64::consts::PI);
-                d.min(2.0 * std::f64::consts::PI - d) < self.alpha
-            });
-            let bulge = rule.parallax.bulge(c.x, c.y, theta);
+        let mut values = Vec::new();
+        for &(cos, sin) in &self.unmasked {
+            let bulge = rule.parallax.bulge(c.x, c.y, (cos, sin));
             // A ray whose search window leaves the picture cannot see the rim (a disk cut by
             // the picture's edge).
             let reach = c.r + bulge + half + 2.0;
-            let (ex, ey) = (c.x + reach * theta.cos(), c.y + reach * theta.sin());
+            let (ex, ey) = (c.x + reach * cos, c.y + reach * sin);
             let inside = ex >= 1.0
                 && ey >= 1.0
                 && ex <= image.width as f64 - 1.0
                 && ey <= image.height as f64 - 1.0;
-            if blocked || !inside {
+            if !inside {
                 continue;
             }
             free += 1;
@@ -287,11 +301,11 @@ impl Rays {
                 r: c.r + bulge,
                 ..c
             };
-            if let Some((s, fall)) = rim_on_ray(image, outline, theta, half) {
+            if let Some((s, fall)) = rim_on_ray(image, outline, (cos, sin), half, &mut values) {
                 if fall >= rule.min_fall {
-                    outline_points.push((c.x + s * theta.cos(), c.y + s * theta.sin()));
+                    outline_points.push((c.x + s * cos, c.y + s * sin));
                     let s = s - bulge;
-                    points.push((c.x + s * theta.cos(), c.y + s * theta.sin()));
+                    points.push((c.x + s * cos, c.y + s * sin));
                 }
             }
         }
@@ -473,8 +487,7 @@ fn hull_fit(points: &[(f64, f64)], start: Circle, u: [f64; 2]) -> Option<(Circle
             })
             .collect();
         let mut abs: Vec<f64> = terms.iter().map(|t| t.0.abs()).collect();
-        abs.sort_unstable_by(f64::total_cmp);
-        scale = (1.4826 * abs[abs.len() / 2]).max(0.05);
+        scale = (1.4826 * median(&mut abs)).max(0.05);
         let mut jtj = SMatrix::<f64, 5, 5>::zeros();
         let mut jte = SVector::<f64, 5>::zeros();
         for &(e, n, sign) in &terms {
@@ -504,10 +517,12 @@ fn hull_fit(points: &[(f64, f64)], start: Circle, u: [f64; 2]) -> Option<(Circle
 
 /// The steepest fall found on each of `rays` rays of `c` (for the image's rim contrast).
 pub fn rim_falls(image: &GreyImage, c: Circle, rays: usize) -> Vec<f64> {
+    let mut values = Vec::new();
     (0..rays)
         .filter_map(|k| {
             let theta = 2.0 * std::f64::consts::PI * k as f64 / rays as f64;
-            rim_on_ray(image, c, theta, (0.35 * c.r).max(3.0)).map(|(_, fall)| fall)
+            let dir = (theta.cos(), theta.sin());
+            rim_on_ray(image, c, dir, (0.35 * c.r).max(3.0), &mut values).map(|(_, fall)| fall)
         })
         .collect()
 }
