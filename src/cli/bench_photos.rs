@@ -130,7 +130,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         .transpose()?;
     let work = tempfile::tempdir().context("cannot create a temporary folder")?;
     println!(
-        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7}  note",
+        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>6} {:>8} {:>7} {:>7}  note",
         "photo",
         "found/ref",
         "recall",
@@ -141,6 +141,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         "G² ρ",
         "F ρ",
         "2-side",
+        "detect s",
         "time s",
         "s/disk"
     );
@@ -161,10 +162,12 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
             case_args += &format!(" --fringe-value {fringe_value} --px-per-m {px_per_m}");
         }
         let mut sizes = None;
+        let mut detect_seconds = None;
         let detected = detect_args(&image.display().to_string(), &case_args, &out)
             .and_then(|a| detect::run_one(&a))
-            .and_then(|dir| {
+            .and_then(|(dir, seconds)| {
                 sizes = args.estimate_sizes.then(|| recorded_sizes(&dir)).flatten();
+                detect_seconds = Some(seconds);
                 Ok(Frame::read(&dir)?)
             });
         let seconds = start.elapsed().as_secs_f64();
@@ -191,7 +194,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         };
         let has_reference = reference.is_some();
         println!(
-            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7.1} {:>7.3}  {}",
+            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>6} {:>8} {:>7.1} {:>7.3}  {}",
             case.name,
             format!("{}/{}", score.found, score.reference),
             if has_reference {
@@ -210,6 +213,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
             fmt(score.g2_spearman, 2),
             fmt(score.force_spearman, 2),
             fmt(score.two_sided, 2),
+            fmt(detect_seconds, 1),
             seconds,
             seconds / score.found.max(1) as f64,
             note

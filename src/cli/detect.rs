@@ -396,6 +396,9 @@ struct Analysed {
     detect_on: picture::GreyImage,
     /// The size classes estimated from the picture, when none were given.
     estimated: Option<Vec<RadiusRange>>,
+    /// Seconds from reading the picture to its disks and contacts (the sizes' estimate
+    /// included, the forces not).
+    detect_seconds: f64,
 }
 
 /// What was written of one picture.
@@ -409,6 +412,8 @@ struct Written {
     picture: PictureKind,
     /// The parallax between the disks' faces, where the picture shows one.
     parallax: Option<Parallax>,
+    /// Seconds the disks and contacts took ([`Analysed::detect_seconds`]).
+    detect_seconds: f64,
 }
 
 /// "MIN:MAX" of each class, as --radius takes them.
@@ -439,6 +444,7 @@ fn analyse(
     args: &DetectArgs,
     settings: Option<&Settings>,
 ) -> anyhow::Result<Analysed> {
+    let start = std::time::Instant::now();
     let polar_image = picture::read(polar)?;
     let stress = picture::channel(&polar_image, args.stress_channel.unwrap_or(args.channel));
     let detect_on = match bright {
@@ -503,12 +509,16 @@ fn analyse(
         );
         describe
     };
-    let analysed = pipeline::analyse(&detect_on, &stress, bright.is_some(), settings, describe)
+    let found = crate::detect::find(&detect_on, &stress, bright.is_some(), &settings.detect)
         .with_context(|| polar.display().to_string())?;
+    let detect_seconds = start.elapsed().as_secs_f64();
+    let describe = describe(&found);
+    let analysed = pipeline::measure(found, &stress, &settings.stress, describe);
     Ok(Analysed {
         analysed,
         detect_on,
         estimated: estimate.map(|e| e.classes),
+        detect_seconds,
     })
 }
 
@@ -535,6 +545,7 @@ fn write(done: &Analysed, target: &Path, inputs: &[PathBuf]) -> anyhow::Result<W
         fit_optics: analysed.forces.optics,
         picture: found.picture,
         parallax: found.detection.parallax,
+        detect_seconds: done.detect_seconds,
     })
 }
 
@@ -581,8 +592,8 @@ fn write_rejected(detection: &crate::detect::disks::Detection, path: &Path) -> a
 }
 
 /// Runs `photonet detect` on its one picture (the first of `args.images`) into `args.out`,
-/// quietly; returns the frame's folder.
-pub fn run_one(args: &DetectArgs) -> anyhow::Result<PathBuf> {
+/// quietly; returns the frame's folder and the seconds its disks and contacts took.
+pub fn run_one(args: &DetectArgs) -> anyhow::Result<(PathBuf, f64)> {
     let settings = args.given_settings()?;
     let polar = PathBuf::from(args.images.first().context("no picture given")?);
     let bright = args
@@ -594,7 +605,7 @@ pub fn run_one(args: &DetectArgs) -> anyhow::Result<PathBuf> {
         .chain(bright.clone())
         .collect();
     output::check_apart(&args.out, &inputs)?;
-    process(
+    let written = process(
         &polar,
         bright.as_deref(),
         &args.out,
@@ -602,7 +613,7 @@ pub fn run_one(args: &DetectArgs) -> anyhow::Result<PathBuf> {
         settings.as_ref(),
         &inputs,
     )?;
-    Ok(args.out.clone())
+    Ok((args.out.clone(), written.detect_seconds))
 }
 
 /// Runs `photonet detect --track` on the pictures of `args.images` (files, in that order,

@@ -10,13 +10,15 @@
 //!    check or stay lone, and disks of the wrong size are not found at all. Circles much
 //!    larger than the disks, drawn around groups of them, can cover as much, so the bin taken
 //!    is the smallest covering [`GOOD_COVER`] of the most, or the local maximum above it.
-//! 2. **One detection** with that bin's model over [r / [`SPAN`], r · SPAN] on the picture
-//!    itself gives the radii of the disks.
+//! 2. **One detection** with that bin's model over [r / [`SPAN`], r · SPAN] gives the radii of
+//!    the disks, on the picture shrunk (block means) until r is about [`WIDE_RADIUS_PX`]: a
+//!    rim fit there is good to a few hundredths of the radius, well inside the classes' slack,
+//!    at a fraction of the cost of the full picture.
 //! 3. **The classes**: the log-radii are split in two where the within-group variance is least
 //!    (Otsu's rule); two classes are kept when both hold [`MIN_CLASS_SHARE`] of the disks and
-//!    their means lie [`MIN_SEPARATION`] pooled standard deviations apart, otherwise one. A
-//!    group holding less than [`MIN_CLASS_AREA_SHARE`] of the disks' area is dropped (small
-//!    circles found on marks or fringes). Each class spans its radii between the
+//!    their medians lie [`MIN_SEPARATION`] pooled robust standard deviations apart, otherwise
+//!    one. A group holding less than [`MIN_CLASS_AREA_SHARE`] of the disks' area is dropped
+//!    (small circles found on marks or fringes). Each class spans its radii between the
 //!    [`RANGE_PERCENTILES`] of its area, widened by [`RANGE_SLACK`].
 
 use super::disks::{self, RadiusRange, Region};
@@ -37,6 +39,11 @@ const WINDOW_DIAMETERS: f64 = 24.0;
 /// The final detection spans the best bin's radius divided and multiplied by this: a
 /// bidisperse packing of size ratio up to about 1.7 is found whichever of its sizes won.
 const SPAN: f64 = 1.8;
+/// The detection that gives the radii runs on the picture shrunk until the best bin's radius
+/// is about this, pixels (well above [`SPAN`] × [`SCAN_FIRST_PX`], so the smaller disks of a
+/// bidisperse packing are still refined sharply: at 12 px the PeGS2 photos' radii scattered
+/// enough to merge their two sizes).
+const WIDE_RADIUS_PX: f64 = 20.0;
 /// The chosen bin is the first that covers this fraction of the most any bin covers (then up
 /// to its local maximum).
 const GOOD_COVER: f64 = 0.5;
@@ -46,9 +53,12 @@ const MIN_DISKS: usize = 5;
 const MIN_CLASS_SHARE: f64 = 0.1;
 /// … and this fraction of their area, …
 const MIN_CLASS_AREA_SHARE: f64 = 0.15;
-/// … and their mean log-radii lie this many pooled standard deviations apart (a single
-/// Gaussian size distribution split in two gives about 2.7).
+/// … and their median log-radii lie this many pooled robust standard deviations apart (a
+/// single Gaussian size distribution split in two gives about 2.3) …
 const MIN_SEPARATION: f64 = 5.0;
+/// … a spread taken as at least this (log-radius: rim fits are good to about a percent of the
+/// radius, so a group of a few nearly equal radii does not look infinitely narrow).
+const MIN_SPREAD: f64 = 0.01;
 /// A class spans the radii between these percentiles of its disks …
 const RANGE_PERCENTILES: [f64; 2] = [0.05, 0.95];
 /// … widened by this fraction on either side.
@@ -132,18 +142,19 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     }
     let (best_radius, _, picture) = scan[k];
 
+    let factor = (best_radius / WIDE_RADIUS_PX).floor().max(1.0);
     let class = RadiusRange {
-        min: (best_radius / SPAN).max(SCAN_FIRST_PX),
-        max: (best_radius * SPAN).min(side / 2.0),
+        min: (best_radius / SPAN / factor).max(SCAN_FIRST_PX),
+        max: (best_radius * SPAN).min(side / 2.0) / factor,
     };
     let mut found = disks::detect(
-        &picture.view(image),
+        &picture.view(&image.shrunk(factor as usize)),
         &[class],
         Region::LargestCluster,
         picture.foreground(),
     )?;
     disks::keep_region(&mut found, Region::LargestCluster);
-    let mut radii: Vec<f64> = found.disks.iter().map(|d| d.circle.r).collect();
+    let mut radii: Vec<f64> = found.disks.iter().map(|d| d.circle.r * factor).collect();
     if radii.len() < MIN_DISKS {
         return Err(no_sizes(radii.len()));
     }
@@ -164,22 +175,18 @@ pub fn classes(radii: &[f64]) -> Vec<RadiusRange> {
     }
     let logs: Vec<f64> = radii.iter().map(|r| r.ln()).collect();
     let n = logs.len();
-    let stats = |xs: &[f64]| {
+    let within = |xs: &[f64]| {
         let m = xs.iter().sum::<f64>() / xs.len() as f64;
-        (m, xs.iter().map(|x| (x - m).powi(2)).sum::<f64>())
+        xs.iter().map(|x| (x - m).powi(2)).sum::<f64>()
     };
     let smallest = ((MIN_CLASS_SHARE * n as f64).ceil() as usize).max(1);
     let split = (smallest..=n.saturating_sub(smallest))
         .filter(|&k| k > 0 && k < n)
-        .map(|k| {
-            let ((m1, s1), (m2, s2)) = (stats(&logs[..k]), stats(&logs[k..]));
-            (k, s1 + s2, m2 - m1)
-        })
-        .min_by(|a, b| a.1.total_cmp(&b.1));
+        .map(|k| (k, within(&logs[..k]) + within(&logs[k..])))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k);
     let mut groups: Vec<&[f64]> = match split {
-        Some((k, within, gap))
-            if gap / (within / (n as f64 - 2.0).max(1.0)).sqrt() >= MIN_SEPARATION =>
-        {
+        Some(k) if separation(&logs[..k], &logs[k..]) >= MIN_SEPARATION => {
             vec![&radii[..k], &radii[k..]]
         }
         _ => vec![radii],
@@ -203,6 +210,22 @@ pub fn classes(radii: &[f64]) -> Vec<RadiusRange> {
         out[1].min = middle * (1.0 + 1e-6);
     }
     out
+}
+
+/// How far apart the ascending groups `a` and `b` lie: the gap between their medians in pooled
+/// robust standard deviations (1.4826 × the median absolute deviation, so that a stray circle
+/// found on a mark does not merge two sizes).
+fn separation(a: &[f64], b: &[f64]) -> f64 {
+    let median = |xs: &[f64]| 0.5 * (xs[(xs.len() - 1) / 2] + xs[xs.len() / 2]);
+    let spread = |xs: &[f64]| {
+        let m = median(xs);
+        let mut dev: Vec<f64> = xs.iter().map(|x| (x - m).abs()).collect();
+        dev.sort_by(f64::total_cmp);
+        1.4826 * median(&dev)
+    };
+    let (na, nb) = (a.len() as f64, b.len() as f64);
+    let pooled = ((na * spread(a).powi(2) + nb * spread(b).powi(2)) / (na + nb)).sqrt();
+    (median(b) - median(a)) / pooled.max(MIN_SPREAD)
 }
 
 /// The radius below which the disks of the ascending `radii` hold the fraction `q` of their
@@ -247,6 +270,21 @@ mod tests {
         assert!(two[0].max < two[1].min, "{two:?}");
         assert!(two[0].min < 19.6 && two[0].max > 20.4, "{two:?}");
         assert!(two[1].min < 27.5 && two[1].max > 28.5, "{two:?}");
+    }
+
+    #[test]
+    fn a_stray_circle_does_not_merge_two_sizes() {
+        // The radii found on a PeGS2 photo shrunk fourfold: 15 small disks, 14 large ones and a
+        // circle on a mark. Its log-radius alone gives the small group a standard deviation
+        // that would put the two sizes only four apart.
+        let radii = [
+            32.3, 50.4, 50.9, 51.0, 51.0, 51.0, 51.1, 51.2, 51.5, 51.6, 51.6, 51.8, 51.8, 51.9,
+            52.1, 52.7, 72.4, 73.0, 73.3, 73.5, 73.5, 73.7, 73.7, 73.8, 73.8, 73.8, 73.9, 74.0,
+            74.1, 74.4,
+        ];
+        let two = classes(&radii);
+        assert_eq!(two.len(), 2, "{two:?}");
+        assert!(two[0].max < 60.0 && two[1].min > 60.0, "{two:?}");
     }
 
     #[test]
