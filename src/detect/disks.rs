@@ -195,11 +195,15 @@ fn refine_all(image: &GreyImage, circles: &[Circle], rule: RimRule) -> Vec<Optio
 /// contacts). The accumulator can place the centre of a small disk a quarter radius off, where
 /// the rays' search window misses part of the rim, so a candidate that fails is tried again
 /// from the class's middle radius at its centre and a quarter radius to each side.
+/// `tried` holds the fits of the starts tried so far by a read with the same fall and parallax
+/// (only the tolerance may differ), and gains those this read tries beyond them: a wider
+/// tolerance accepts the same start or an earlier one, so a read again costs no new fits.
 fn first_pass(
     image: &GreyImage,
     c: Circle,
     range: RadiusRange,
     rule: RimRule,
+    tried: &mut Vec<Option<refine::Fit>>,
 ) -> Result<Refined, Option<Refined>> {
     let accept = |r: &Refined| {
         r.support >= MIN_FIRST_SUPPORT
@@ -233,8 +237,11 @@ fn first_pass(
         },
     ];
     let mut first = None;
-    for start in starts {
-        let refined = refine::refine(image, start, &[], rule);
+    for (k, start) in starts.into_iter().enumerate() {
+        if tried.len() == k {
+            tried.push(refine::fit(image, start, &[], rule));
+        }
+        let refined = tried[k].as_ref().map(|f| f.refined(rule));
         match refined {
             Some(r) if accept(&r) => return Ok(r),
             _ => first = first.or(refined),
@@ -274,19 +281,22 @@ pub fn detect(
         scatter_px: 0.0,
         parallax: Parallax::NONE,
     };
-    let (mut found, mut scatter_px) = find_disks(image, &candidates, classes, sharp);
+    let mut fits = vec![Vec::new(); candidates.len()];
+    let (mut found, mut scatter_px) = find_disks(image, &candidates, classes, sharp, &mut fits);
     let circles: Vec<Circle> = disks_in(&found, region).iter().map(|d| d.circle).collect();
     let neighbours = neighbour_lists(&circles, smallest_slack(&circles));
     let mut seen = parallax::measure(image, &circles, &neighbours, min_fall);
     if let Some(parallax) = seen {
         let rule = RimRule { parallax, ..sharp };
-        let (again, scatter) = find_disks(image, &candidates, classes, rule);
+        let mut with_parallax = vec![Vec::new(); candidates.len()];
+        let (again, scatter) = find_disks(image, &candidates, classes, rule, &mut with_parallax);
         // Kept where it explains the outlines better: their scatter about the disks shrinks.
         if scatter
             .zip(scatter_px)
             .is_some_and(|(a, b)| a < PARALLAX_SCATTER_GAIN * b)
         {
             (found, scatter_px) = (again, scatter);
+            fits = with_parallax;
         } else {
             seen = None;
         }
@@ -306,7 +316,7 @@ pub fn detect(
         .get(radii.len() / 2)
         .is_some_and(|&r| measured.widens(r))
     {
-        let mut wider = find_disks(image, &candidates, classes, measured).0;
+        let mut wider = find_disks(image, &candidates, classes, measured, &mut fits).0;
         add_unclashed(&mut wider, &found, |_, d| Some(*d));
         wider
     } else {
@@ -319,16 +329,19 @@ pub fn detect(
 
 /// The disks among `candidates` (circles and their classes) under `rule`, and the picture's rim
 /// scatter: the median robust spread of the rim points about the kept disks' circles, pixels.
+/// `fits` holds each candidate's first-pass fits ([`first_pass`]).
 fn find_disks(
     image: &GreyImage,
     candidates: &[(Circle, usize)],
     classes: &[RadiusRange],
     rule: RimRule,
+    fits: &mut [Vec<Option<refine::Fit>>],
 ) -> (Detection, Option<f64>) {
     let mut out = Detection::default();
     let first: Vec<Result<Refined, Option<Refined>>> = candidates
         .par_iter()
-        .map(|&(c, class)| first_pass(image, c, classes[class], rule))
+        .zip(fits.par_iter_mut())
+        .map(|(&(c, class), tried)| first_pass(image, c, classes[class], rule, tried))
         .collect();
     let mut kept: Vec<(Refined, usize)> = Vec::new();
     for ((c, class), refined) in candidates.iter().zip(first) {

@@ -327,6 +327,62 @@ struct RimPoints {
     free: usize,
 }
 
+/// A refinement before its support is counted. The fit depends on the rule's fall and parallax
+/// only; the support also on its tolerance, so one fit serves reads that differ in the
+/// tolerance alone.
+#[derive(Clone, Debug)]
+pub struct Fit {
+    circle: Circle,
+    residual_px: f64,
+    free_rays: usize,
+    rays: usize,
+    /// Distance of each rim point of the last pass from the circle, pixels.
+    misfits: Vec<f64>,
+    /// The disk's own face offset fitted to its outline, where the picture has a parallax and
+    /// that fit is plausible.
+    own: Option<OwnFit>,
+}
+
+/// A disk's own face-offset fit ([`own_offset`]).
+#[derive(Clone, Debug)]
+struct OwnFit {
+    circle: Circle,
+    residual_px: f64,
+    free_rays: usize,
+    /// Distance of each outline point outside the hull, pixels.
+    misfits: Vec<f64>,
+}
+
+impl Fit {
+    /// The refined circle and its support under `rule`'s tolerance: the own face offset's fit
+    /// where it is supported on more rays.
+    pub fn refined(&self, rule: RimRule) -> Refined {
+        let counted = |circle: Circle, residual_px, free: usize, misfits: &[f64]| {
+            let tolerance = rule.tolerance_px(circle.r);
+            let on_rim = misfits.iter().filter(|&&m| m.abs() <= tolerance).count();
+            Refined {
+                circle,
+                support: on_rim as f64 / free.max(1) as f64,
+                free_rays: free,
+                coverage: on_rim as f64 / self.rays as f64,
+                residual_px,
+            }
+        };
+        let base = counted(self.circle, self.residual_px, self.free_rays, &self.misfits);
+        match &self.own {
+            Some(own) => {
+                let hull = counted(own.circle, own.residual_px, own.free_rays, &own.misfits);
+                if hull.support > base.support {
+                    hull
+                } else {
+                    base
+                }
+            }
+            None => base,
+        }
+    }
+}
+
 /// Refines `start` against `image`; `neighbours` are the nearby circles (the candidate itself
 /// excluded) and `rule` what a rim point must show to count.
 pub fn refine(
@@ -335,6 +391,11 @@ pub fn refine(
     neighbours: &[Circle],
     rule: RimRule,
 ) -> Option<Refined> {
+    fit(image, start, neighbours, rule).map(|f| f.refined(rule))
+}
+
+/// The fit of [`refine`], before its support is counted.
+pub fn fit(image: &GreyImage, start: Circle, neighbours: &[Circle], rule: RimRule) -> Option<Fit> {
     let rays = Rays::around(start, neighbours);
     let mut c = start;
     let mut result = None;
@@ -359,26 +420,26 @@ pub fn refine(
         {
             return None;
         }
-        let on_rim = points
+        let misfits = points
             .iter()
-            .filter(|&&(x, y)| {
-                (((x - fit.x).powi(2) + (y - fit.y).powi(2)).sqrt() - fit.r).abs()
-                    <= rule.tolerance_px(fit.r)
-            })
-            .count();
+            .map(|&(x, y)| ((x - fit.x).powi(2) + (y - fit.y).powi(2)).sqrt() - fit.r)
+            .collect();
         c = fit;
-        result = Some(Refined {
+        result = Some(Fit {
             circle: fit,
-            support: on_rim as f64 / free.max(1) as f64,
-            free_rays: free,
-            coverage: on_rim as f64 / rays.count as f64,
             residual_px: scale,
+            free_rays: free,
+            rays: rays.count,
+            misfits,
+            own: None,
         });
     }
-    match result {
-        Some(r) if rule.parallax != Parallax::NONE => Some(own_offset(image, &rays, r, rule)),
-        other => other,
+    if rule.parallax != Parallax::NONE {
+        if let Some(fit) = result.as_mut() {
+            fit.own = own_offset(image, &rays, fit.circle, rule);
+        }
     }
+    result
 }
 
 /// A disk's own face offset may be as large as this many times the picture's at its place, plus
@@ -387,41 +448,31 @@ const OWN_OFFSET_FACTOR: f64 = 3.0;
 /// … pixels.
 const OWN_OFFSET_SLACK_PX: f64 = 2.0;
 
-/// The disk `refined` with its own face offset fitted to its outline (the hull model, from the
-/// picture's offset at its place) where that supports it on more rays: the picture's parallax
-/// is a model of the lens, and a disk at a container's wall or leaning shows more.
-fn own_offset(image: &GreyImage, rays: &Rays, refined: Refined, rule: RimRule) -> Refined {
-    let c = refined.circle;
+/// The disk refined to `c` with its own face offset fitted to its outline (the hull model, from
+/// the picture's offset at its place), where that fit is plausible; [`Fit::refined`] keeps it
+/// where it supports the disk on more rays. The picture's parallax is a model of the lens, and
+/// a disk at a container's wall or leaning shows more.
+fn own_offset(image: &GreyImage, rays: &Rays, c: Circle, rule: RimRule) -> Option<OwnFit> {
     let half = (LATER_WINDOW * c.r).max(MIN_WINDOW_PX);
     let RimPoints { outline, free, .. } = rays.rim_points(image, c, half, rule);
     let predicted = rule.parallax.offset(c.x, c.y);
     if outline.len() < OFFSET_MIN_POINTS {
-        return refined;
+        return None;
     }
-    let Some((fit, u, scale)) = hull_fit(&outline, c, predicted) else {
-        return refined;
-    };
+    let (fit, u, scale) = hull_fit(&outline, c, predicted)?;
     let plausible = u[0].hypot(u[1])
         <= OWN_OFFSET_FACTOR * predicted[0].hypot(predicted[1]) + OWN_OFFSET_SLACK_PX
         && (fit.r - c.r).abs() < 0.35 * c.r
         && (fit.x - c.x).hypot(fit.y - c.y) < 0.35 * c.r;
-    let tolerance = rule.tolerance_px(fit.r);
-    let on_rim = outline
-        .iter()
-        .filter(|&&(x, y)| hull_misfit(fit, u, x, y).abs() <= tolerance)
-        .count();
-    let support = on_rim as f64 / free.max(1) as f64;
-    if plausible && support > refined.support {
-        Refined {
-            circle: fit,
-            support,
-            free_rays: free,
-            coverage: on_rim as f64 / rays.count as f64,
-            residual_px: scale,
-        }
-    } else {
-        refined
-    }
+    plausible.then(|| OwnFit {
+        circle: fit,
+        residual_px: scale,
+        free_rays: free,
+        misfits: outline
+            .iter()
+            .map(|&(x, y)| hull_misfit(fit, u, x, y))
+            .collect(),
+    })
 }
 
 /// The distance of (x, y) outside the hull of two circles `c` offset by ±`u`/2: its distance
