@@ -180,6 +180,19 @@ fn smallest_slack(circles: &[Circle]) -> f64 {
     (NEIGHBOUR_SLACK_FRACTION * smallest).max(1.0)
 }
 
+/// The median robust spread of the rim points about `circles` refined under `rule`, over those
+/// whose rim shows, pixels.
+fn rim_scatter(image: &GreyImage, circles: &[Circle], rule: RimRule) -> Option<f64> {
+    let mut spread: Vec<f64> = refine_all(image, circles, rule)
+        .into_iter()
+        .flatten()
+        .filter(rim_shown)
+        .map(|r| r.residual_px)
+        .collect();
+    spread.sort_unstable_by(f64::total_cmp);
+    spread.get(spread.len() / 2).copied()
+}
+
 /// Refines every circle with the others as neighbours.
 fn refine_all(image: &GreyImage, circles: &[Circle], rule: RimRule) -> Vec<Option<Refined>> {
     let neighbours = neighbour_lists(circles, smallest_slack(circles));
@@ -195,15 +208,17 @@ fn refine_all(image: &GreyImage, circles: &[Circle], rule: RimRule) -> Vec<Optio
 /// contacts). The accumulator can place the centre of a small disk a quarter radius off, where
 /// the rays' search window misses part of the rim, so a candidate that fails is tried again
 /// from the class's middle radius at its centre and a quarter radius to each side.
-/// `tried` holds the fits of the starts tried so far by a read with the same fall and parallax
-/// (only the tolerance may differ), and gains those this read tries beyond them: a wider
-/// tolerance accepts the same start or an earlier one, so a read again costs no new fits.
+/// Only the first `starts` of those are tried. `tried` holds the fits of the starts tried so far
+/// by a read with the same fall and parallax (only the tolerance may differ), and gains those
+/// this read tries beyond them: a wider tolerance accepts the same start or an earlier one, so
+/// a read again costs no new fits.
 fn first_pass(
     image: &GreyImage,
     c: Circle,
     range: RadiusRange,
     rule: RimRule,
     tried: &mut Vec<Option<refine::Fit>>,
+    starts: usize,
 ) -> Result<Refined, Option<Refined>> {
     let accept = |r: &Refined| {
         r.support >= MIN_FIRST_SUPPORT
@@ -212,7 +227,7 @@ fn first_pass(
     };
     let middle = 0.5 * (range.min + range.max);
     let shift = RETRY_SHIFT_FRACTION * middle;
-    let starts = [
+    let all_starts = [
         c,
         Circle { r: middle, ..c },
         Circle {
@@ -237,7 +252,7 @@ fn first_pass(
         },
     ];
     let mut first = None;
-    for (k, start) in starts.into_iter().enumerate() {
+    for (k, start) in all_starts.into_iter().enumerate().take(starts) {
         if tried.len() == k {
             tried.push(refine::fit(image, start, &[], rule));
         }
@@ -248,6 +263,42 @@ fn first_pass(
         }
     }
     Err(first)
+}
+
+/// Retries of a failed candidate: its class's middle radius at its centre and shifted four ways.
+const RETRY_STARTS: usize = 5;
+
+/// Whether each candidate lies inside a circle that another candidate's first start found with
+/// a strong rim ([`MIN_SUPPORT`]). Its retries start within a quarter of its class's middle
+/// radius and a fit moves a little over a third of it, so a circle they found would overlap
+/// the strong one by a sixth of its radius or more: no disk beside a real one.
+fn inside_strong(
+    candidates: &[(Circle, usize)],
+    first: &[Result<Refined, Option<Refined>>],
+) -> Vec<bool> {
+    let strong: Vec<Circle> = first
+        .iter()
+        .filter_map(|r| r.as_ref().ok())
+        .filter(|r| r.support >= MIN_SUPPORT)
+        .map(|r| r.circle)
+        .collect();
+    let mut x: Vec<f64> = strong.iter().map(|c| c.x).collect();
+    let mut y: Vec<f64> = strong.iter().map(|c| c.y).collect();
+    x.extend(candidates.iter().map(|c| c.0.x));
+    y.extend(candidates.iter().map(|c| c.0.y));
+    let max_r = strong.iter().map(|c| c.r).fold(0.0, f64::max);
+    let mut inside = vec![false; candidates.len()];
+    crate::spatial::pairs_within(&x, &y, max_r, |a, b, d| {
+        let (s, k) = match (a < strong.len(), b < strong.len()) {
+            (true, false) => (a, b - strong.len()),
+            (false, true) => (b, a - strong.len()),
+            _ => return,
+        };
+        if d < strong[s].r {
+            inside[k] = true;
+        }
+    });
+    inside
 }
 
 /// Finds the disks of `image` in the size `classes` wherever they are ([`keep_region`] keeps
@@ -286,7 +337,15 @@ pub fn detect(
     let circles: Vec<Circle> = disks_in(&found, region).iter().map(|d| d.circle).collect();
     let neighbours = neighbour_lists(&circles, smallest_slack(&circles));
     let mut seen = parallax::measure(image, &circles, &neighbours, min_fall);
-    if let Some(parallax) = seen {
+    // Tried first on the disks found: a picture is read again only where the parallax narrows
+    // their rims' scatter.
+    let narrows = |rule: RimRule| {
+        let all: Vec<Circle> = found.disks.iter().map(|d| d.circle).collect();
+        rim_scatter(image, &all, rule)
+            .zip(rim_scatter(image, &all, sharp))
+            .is_some_and(|(a, b)| a < PARALLAX_SCATTER_GAIN * b)
+    };
+    if let Some(parallax) = seen.filter(|&parallax| narrows(RimRule { parallax, ..sharp })) {
         let rule = RimRule { parallax, ..sharp };
         let mut with_parallax = vec![Vec::new(); candidates.len()];
         let (again, scatter) = find_disks(image, &candidates, classes, rule, &mut with_parallax);
@@ -300,6 +359,8 @@ pub fn detect(
         } else {
             seen = None;
         }
+    } else {
+        seen = None;
     }
     let sharp = RimRule {
         parallax: seen.unwrap_or(Parallax::NONE),
@@ -338,11 +399,23 @@ fn find_disks(
     fits: &mut [Vec<Option<refine::Fit>>],
 ) -> (Detection, Option<f64>) {
     let mut out = Detection::default();
-    let first: Vec<Result<Refined, Option<Refined>>> = candidates
+    // Each candidate's own circle first; the retries only for those that failed outside every
+    // disk a candidate found there (most candidates are circles inside disks, from the fringes
+    // or from the other size class).
+    let mut first: Vec<Result<Refined, Option<Refined>>> = candidates
         .par_iter()
         .zip(fits.par_iter_mut())
-        .map(|(&(c, class), tried)| first_pass(image, c, classes[class], rule, tried))
+        .map(|(&(c, class), tried)| first_pass(image, c, classes[class], rule, tried, 1))
         .collect();
+    let settled = inside_strong(candidates, &first);
+    first
+        .par_iter_mut()
+        .zip(candidates.par_iter().zip(fits.par_iter_mut()))
+        .zip(settled.par_iter())
+        .filter(|((result, _), &settled)| result.is_err() && !settled)
+        .for_each(|((result, (&(c, class), tried)), _)| {
+            *result = first_pass(image, c, classes[class], rule, tried, RETRY_STARTS + 1);
+        });
     let mut kept: Vec<(Refined, usize)> = Vec::new();
     for ((c, class), refined) in candidates.iter().zip(first) {
         match refined {

@@ -238,6 +238,9 @@ const FIRST_WINDOW: f64 = 0.35;
 const LATER_WINDOW: f64 = 0.12;
 /// Smallest half-width of the search window, pixels.
 const MIN_WINDOW_PX: f64 = 3.0;
+/// A fit that moves its centre or radius further than this fraction of the start's radius has
+/// left the disk it started on.
+const MAX_DRIFT_FRACTION: f64 = 0.35;
 
 /// The rays cast around a circle: how many, and the directions (cos θ, sin θ) of those not
 /// facing a neighbour (rays within `alpha` of a facing neighbour's direction are masked).
@@ -415,8 +418,8 @@ pub fn fit(image: &GreyImage, start: Circle, neighbours: &[Circle], rule: RimRul
             return None;
         }
         let (fit, scale) = robust_fit(&points, kasa_fit(&points).unwrap_or(c))?;
-        if (fit.r - start.r).abs() > 0.35 * start.r
-            || ((fit.x - start.x).powi(2) + (fit.y - start.y).powi(2)).sqrt() > 0.35 * start.r
+        if (fit.r - start.r).abs() > MAX_DRIFT_FRACTION * start.r
+            || (fit.x - start.x).hypot(fit.y - start.y) > MAX_DRIFT_FRACTION * start.r
         {
             return None;
         }

@@ -11,15 +11,16 @@
 //!    larger than the disks, drawn around groups of them, can cover as much, so the bin taken
 //!    is the smallest covering [`GOOD_COVER`] of the most, or the local maximum above it.
 //! 2. **One detection** with that bin's model over [r / [`SPAN`], r · SPAN] gives the radii of
-//!    the disks, on the picture shrunk (block means) until r is about [`WIDE_RADIUS_PX`]: a
-//!    rim fit there is good to a few hundredths of the radius, well inside the classes' slack,
-//!    at a fraction of the cost of the full picture.
+//!    the disks, in the picture's centred window of [`WIDE_WINDOW_DIAMETERS`] (the whole
+//!    picture where that holds fewer than [`MIN_WIDE_DISKS`]), shrunk (block means) until r
+//!    is about [`WIDE_RADIUS_PX`]: a rim fit there is good to a few hundredths of the radius,
+//!    well inside the classes' slack, at a fraction of the cost of the full picture.
 //! 3. **The classes**: the log-radii are split in two where the within-group variance is least
 //!    (Otsu's rule); two classes are kept when both hold [`MIN_CLASS_SHARE`] of the disks and
 //!    their medians lie [`MIN_SEPARATION`] pooled robust standard deviations apart, otherwise
 //!    one. A group holding less than [`MIN_CLASS_AREA_SHARE`] of the disks' area is dropped
-//!    (small circles found on marks or fringes). Each class spans its radii between the
-//!    [`RANGE_PERCENTILES`] of its area, widened by [`RANGE_SLACK`].
+//!    (small circles found on marks or fringes). Each class spans its median log-radius ±
+//!    [`RANGE_SIGMAS`] robust standard deviations, at least ± [`MIN_RANGE_HALF`].
 
 use super::disks::{self, RadiusRange, Region};
 use super::{DetectError, PictureKind};
@@ -44,6 +45,11 @@ const SPAN: f64 = 1.8;
 /// bidisperse packing are still refined sharply: at 12 px the PeGS2 photos' radii scattered
 /// enough to merge their two sizes).
 const WIDE_RADIUS_PX: f64 = 20.0;
+/// That detection runs in the picture's centred window of this many best-bin diameters a side
+/// (about a hundred disks of a dense packing, which set two classes' medians and spreads well) …
+const WIDE_WINDOW_DIAMETERS: f64 = 12.0;
+/// … and on the whole picture where the window holds fewer disks than this.
+const MIN_WIDE_DISKS: usize = 60;
 /// The chosen bin is the first that covers this fraction of the most any bin covers (then up
 /// to its local maximum).
 const GOOD_COVER: f64 = 0.5;
@@ -59,10 +65,13 @@ const MIN_SEPARATION: f64 = 5.0;
 /// … a spread taken as at least this (log-radius: rim fits are good to about a percent of the
 /// radius, so a group of a few nearly equal radii does not look infinitely narrow).
 const MIN_SPREAD: f64 = 0.01;
-/// A class spans the radii between these percentiles of its disks …
-const RANGE_PERCENTILES: [f64; 2] = [0.05, 0.95];
-/// … widened by this fraction on either side.
-const RANGE_SLACK: f64 = 0.08;
+/// A class spans its median log-radius ± this many robust standard deviations (all of a
+/// uniform spread of sizes, 4σ of a Gaussian one; a tail of circles found in gaps or on marks
+/// does not widen it) …
+const RANGE_SIGMAS: f64 = 4.0;
+/// … and at least ± this (ln 1.12: the Hough transform needs slack about the radii of equal
+/// disks, as a user giving sizes by hand allows).
+const MIN_RANGE_HALF: f64 = 0.113;
 
 /// What the size estimate found.
 #[derive(Clone, Debug, PartialEq)]
@@ -142,7 +151,35 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     }
     let (best_radius, _, picture) = scan[k];
 
+    // The radii, from the centred window first and from the whole picture where the window
+    // holds too few disks (a packing off the picture's centre).
+    let side_px = (WIDE_WINDOW_DIAMETERS * 2.0 * best_radius).ceil() as usize;
+    let mut radii = wide_radii(&image.centre_crop(side_px, side_px), picture, best_radius)?;
+    if radii.len() < MIN_WIDE_DISKS && side_px < image.width.max(image.height) {
+        radii = wide_radii(image, picture, best_radius)?;
+    }
+    if radii.len() < MIN_DISKS {
+        return Err(no_sizes(radii.len()));
+    }
+    radii.sort_by(f64::total_cmp);
+    Ok(SizeEstimate {
+        classes: classes(&radii),
+        picture,
+        best_radius,
+        radii,
+    })
+}
+
+/// The radii, pixels, of the disks of the packing on `image` (those the picture's edge cuts left
+/// out: a fit to part of a rim is a poor radius) found by one detection with the model
+/// `picture` over [r / [`SPAN`], r · SPAN] about the bin radius `best_radius`.
+fn wide_radii(
+    image: &GreyImage,
+    picture: PictureKind,
+    best_radius: f64,
+) -> Result<Vec<f64>, DetectError> {
     let factor = (best_radius / WIDE_RADIUS_PX).floor().max(1.0);
+    let side = image.width.min(image.height) as f64;
     let class = RadiusRange {
         min: (best_radius / SPAN / factor).max(SCAN_FIRST_PX),
         max: (best_radius * SPAN).min(side / 2.0) / factor,
@@ -154,17 +191,12 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
         picture.foreground(),
     )?;
     disks::keep_region(&mut found, Region::LargestCluster);
-    let mut radii: Vec<f64> = found.disks.iter().map(|d| d.circle.r * factor).collect();
-    if radii.len() < MIN_DISKS {
-        return Err(no_sizes(radii.len()));
-    }
-    radii.sort_by(f64::total_cmp);
-    Ok(SizeEstimate {
-        classes: classes(&radii),
-        picture,
-        best_radius,
-        radii,
-    })
+    Ok(found
+        .disks
+        .iter()
+        .filter(|d| !d.edge)
+        .map(|d| d.circle.r * factor)
+        .collect())
 }
 
 /// The size classes of the ascending `radii`: one, or two split by Otsu's rule on the
@@ -198,9 +230,13 @@ pub fn classes(radii: &[f64]) -> Vec<RadiusRange> {
     groups.retain(|g| area(g) >= MIN_CLASS_AREA_SHARE * total);
     let mut out: Vec<RadiusRange> = groups
         .iter()
-        .map(|g| RadiusRange {
-            min: area_percentile(g, RANGE_PERCENTILES[0]) * (1.0 - RANGE_SLACK),
-            max: area_percentile(g, RANGE_PERCENTILES[1]) * (1.0 + RANGE_SLACK),
+        .map(|g| {
+            let logs: Vec<f64> = g.iter().map(|r| r.ln()).collect();
+            let half = (RANGE_SIGMAS * robust_spread(&logs)).max(MIN_RANGE_HALF);
+            RadiusRange {
+                min: (median(&logs) - half).exp(),
+                max: (median(&logs) + half).exp(),
+            }
         })
         .collect();
     if out.len() == 2 && out[0].max >= out[1].min {
@@ -212,34 +248,27 @@ pub fn classes(radii: &[f64]) -> Vec<RadiusRange> {
     out
 }
 
-/// How far apart the ascending groups `a` and `b` lie: the gap between their medians in pooled
-/// robust standard deviations (1.4826 × the median absolute deviation, so that a stray circle
-/// found on a mark does not merge two sizes).
-fn separation(a: &[f64], b: &[f64]) -> f64 {
-    let median = |xs: &[f64]| 0.5 * (xs[(xs.len() - 1) / 2] + xs[xs.len() / 2]);
-    let spread = |xs: &[f64]| {
-        let m = median(xs);
-        let mut dev: Vec<f64> = xs.iter().map(|x| (x - m).abs()).collect();
-        dev.sort_by(f64::total_cmp);
-        1.4826 * median(&dev)
-    };
-    let (na, nb) = (a.len() as f64, b.len() as f64);
-    let pooled = ((na * spread(a).powi(2) + nb * spread(b).powi(2)) / (na + nb)).sqrt();
-    (median(b) - median(a)) / pooled.max(MIN_SPREAD)
+/// The median of the ascending `xs`.
+fn median(xs: &[f64]) -> f64 {
+    0.5 * (xs[(xs.len() - 1) / 2] + xs[xs.len() / 2])
 }
 
-/// The radius below which the disks of the ascending `radii` hold the fraction `q` of their
-/// area (a few small circles found by mistake weigh little).
-fn area_percentile(radii: &[f64], q: f64) -> f64 {
-    let total: f64 = radii.iter().map(|r| r * r).sum();
-    let mut below = 0.0;
-    for &r in radii {
-        below += r * r;
-        if below >= q * total {
-            return r;
-        }
-    }
-    radii[radii.len() - 1]
+/// The robust standard deviation of the ascending `xs`: 1.4826 × their median absolute
+/// deviation (a Gaussian's σ; a few stray values do not move it).
+fn robust_spread(xs: &[f64]) -> f64 {
+    let m = median(xs);
+    let mut dev: Vec<f64> = xs.iter().map(|x| (x - m).abs()).collect();
+    dev.sort_by(f64::total_cmp);
+    1.4826 * median(&dev)
+}
+
+/// How far apart the ascending groups `a` and `b` lie: the gap between their medians in pooled
+/// robust standard deviations (so that a stray circle found on a mark does not merge two sizes).
+fn separation(a: &[f64], b: &[f64]) -> f64 {
+    let (na, nb) = (a.len() as f64, b.len() as f64);
+    let pooled =
+        ((na * robust_spread(a).powi(2) + nb * robust_spread(b).powi(2)) / (na + nb)).sqrt();
+    (median(b) - median(a)) / pooled.max(MIN_SPREAD)
 }
 
 #[cfg(test)]
@@ -285,6 +314,19 @@ mod tests {
         let two = classes(&radii);
         assert_eq!(two.len(), 2, "{two:?}");
         assert!(two[0].max < 60.0 && two[1].min > 60.0, "{two:?}");
+    }
+
+    #[test]
+    fn circles_found_in_gaps_do_not_widen_a_class() {
+        // 200 disks of radius 39–41 px and 15 circles of 31–37 px found in the gaps: 5% of
+        // the area, enough to pull a 5th percentile down to them.
+        let mut radii: Vec<f64> = (0..200).map(|k| 39.0 + 2.0 * (k as f64) / 199.0).collect();
+        radii.extend((0..15).map(|k| 31.0 + 6.0 * (k as f64) / 14.0));
+        radii.sort_by(f64::total_cmp);
+        let one = classes(&radii);
+        assert_eq!(one.len(), 1, "{one:?}");
+        assert!(one[0].min > 35.0 && one[0].min < 39.0, "{one:?}");
+        assert!(one[0].max > 41.0 && one[0].max < 46.0, "{one:?}");
     }
 
     #[test]
