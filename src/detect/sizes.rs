@@ -18,8 +18,8 @@
 //! 3. **The classes**: the log-radii are split in two where the within-group variance is least
 //!    (Otsu's rule); two classes are kept when both hold [`MIN_CLASS_SHARE`] of the disks and
 //!    their medians lie [`MIN_SEPARATION`] pooled robust standard deviations apart, otherwise
-//!    one. A group holding less than [`MIN_CLASS_AREA_SHARE`] of the disks' area is dropped
-//!    (small circles found on marks or fringes). Each class spans its median log-radius ±
+//!    one. A group holding less than [`MIN_CLASS_AREA_SHARE`] of the disks' area is set aside
+//!    (small circles found on marks or fringes) and the rest split again. Each class spans its median log-radius ±
 //!    [`RANGE_SIGMAS`] robust standard deviations, at least ± [`MIN_RANGE_HALF`].
 
 use super::disks::{self, RadiusRange, Region};
@@ -205,29 +205,29 @@ pub fn classes(radii: &[f64]) -> Vec<RadiusRange> {
     if radii.is_empty() {
         return Vec::new();
     }
-    let logs: Vec<f64> = radii.iter().map(|r| r.ln()).collect();
-    let n = logs.len();
-    let within = |xs: &[f64]| {
-        let m = xs.iter().sum::<f64>() / xs.len() as f64;
-        xs.iter().map(|x| (x - m).powi(2)).sum::<f64>()
-    };
-    let smallest = ((MIN_CLASS_SHARE * n as f64).ceil() as usize).max(1);
-    let split = (smallest..=n.saturating_sub(smallest))
-        .filter(|&k| k > 0 && k < n)
-        .map(|k| (k, within(&logs[..k]) + within(&logs[k..])))
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(k, _)| k);
-    let mut groups: Vec<&[f64]> = match split {
-        Some(k) if separation(&logs[..k], &logs[k..]) >= MIN_SEPARATION => {
-            vec![&radii[..k], &radii[k..]]
-        }
-        _ => vec![radii],
-    };
-    // A group of small circles covering little of the packing is not a size class (marks,
-    // fringes or gaps taken for disks).
+    // A group covering little of the packing's area is not a size class (circles found on
+    // marks, fringes or gaps): it is set aside and the rest split again, so that such circles
+    // do not hide two sizes behind them.
     let area = |g: &[f64]| g.iter().map(|r| r * r).sum::<f64>();
     let total = area(radii);
-    groups.retain(|g| area(g) >= MIN_CLASS_AREA_SHARE * total);
+    let mut rest = radii;
+    let groups: Vec<&[f64]> = loop {
+        match otsu_split(rest) {
+            Some(k) => {
+                let (a, b) = rest.split_at(k);
+                match (
+                    area(a) >= MIN_CLASS_AREA_SHARE * total,
+                    area(b) >= MIN_CLASS_AREA_SHARE * total,
+                ) {
+                    (true, true) => break vec![a, b],
+                    (false, true) => rest = b,
+                    (true, false) => rest = a,
+                    (false, false) => break Vec::new(),
+                }
+            }
+            None => break vec![rest],
+        }
+    };
     let mut out: Vec<RadiusRange> = groups
         .iter()
         .map(|g| {
@@ -246,6 +246,25 @@ pub fn classes(radii: &[f64]) -> Vec<RadiusRange> {
         out[1].min = middle * (1.0 + 1e-6);
     }
     out
+}
+
+/// Where Otsu's rule splits the ascending `radii` in two (least within-group variance of the
+/// log-radii, each group holding [`MIN_CLASS_SHARE`] of them), when the groups' medians lie
+/// [`MIN_SEPARATION`] pooled robust standard deviations apart; `None` for one size.
+fn otsu_split(radii: &[f64]) -> Option<usize> {
+    let logs: Vec<f64> = radii.iter().map(|r| r.ln()).collect();
+    let n = logs.len();
+    let within = |xs: &[f64]| {
+        let m = xs.iter().sum::<f64>() / xs.len() as f64;
+        xs.iter().map(|x| (x - m).powi(2)).sum::<f64>()
+    };
+    let smallest = ((MIN_CLASS_SHARE * n as f64).ceil() as usize).max(1);
+    (smallest..=n.saturating_sub(smallest))
+        .filter(|&k| k > 0 && k < n)
+        .map(|k| (k, within(&logs[..k]) + within(&logs[k..])))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k)
+        .filter(|&k| separation(&logs[..k], &logs[k..]) >= MIN_SEPARATION)
 }
 
 /// The median of the ascending `xs`.
@@ -327,6 +346,22 @@ mod tests {
         assert_eq!(one.len(), 1, "{one:?}");
         assert!(one[0].min > 35.0 && one[0].min < 39.0, "{one:?}");
         assert!(one[0].max > 41.0 && one[0].max < 46.0, "{one:?}");
+    }
+
+    #[test]
+    fn circles_in_fringes_do_not_hide_two_sizes() {
+        // The radii found on a PeGS2 photo: eleven circles in fringes and gaps (22–44 px), then
+        // 15 small disks and 11 large ones. Split once, the circles go one way and both sizes
+        // the other, as one class about the small disks' radius.
+        let radii = [
+            22.8, 25.4, 26.4, 28.7, 29.2, 29.4, 30.2, 34.6, 35.6, 38.7, 44.0, 50.4, 51.0, 51.3,
+            51.5, 51.7, 51.8, 51.8, 51.8, 51.8, 51.9, 51.9, 52.0, 52.1, 52.2, 52.3, 72.8, 72.9,
+            73.2, 73.5, 73.5, 73.5, 73.7, 73.7, 73.8, 73.8, 74.0,
+        ];
+        let two = classes(&radii);
+        assert_eq!(two.len(), 2, "{two:?}");
+        assert!(two[0].min > 44.0 && two[0].max > 52.3, "{two:?}");
+        assert!(two[1].min < 72.8 && two[1].max > 74.0, "{two:?}");
     }
 
     #[test]
