@@ -9,7 +9,7 @@ use std::time::Instant;
 /// Seconds before a log gets its first line of progress.
 const LOG_AFTER_S: f64 = 5.0;
 
-/// A bar of `len` steps with rate and ETA.
+/// A bar of `len` steps: with rate and ETA on a terminal, a line per step in a log.
 pub fn bar(len: usize, message: &str) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);
     if io::stderr().is_terminal() {

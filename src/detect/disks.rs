@@ -208,7 +208,7 @@ fn refine_all(image: &GreyImage, circles: &[Circle], rule: RimRule) -> Vec<Optio
 /// contacts). The accumulator can place the centre of a small disk a quarter radius off, where
 /// the rays' search window misses part of the rim, so a candidate that fails is tried again
 /// from the class's middle radius at its centre and a quarter radius to each side.
-/// Only the first `starts` of those are tried. `tried` holds the fits of the starts tried so far
+/// The retries are tried only with `retry`. `tried` holds the fits of the starts tried so far
 /// by a read with the same fall and parallax (only the tolerance may differ), and gains those
 /// this read tries beyond them: a wider tolerance accepts the same start or an earlier one, so
 /// a read again costs no new fits.
@@ -218,7 +218,7 @@ fn first_pass(
     range: RadiusRange,
     rule: RimRule,
     tried: &mut Vec<Option<refine::Fit>>,
-    starts: usize,
+    retry: bool,
 ) -> Result<Refined, Option<Refined>> {
     let accept = |r: &Refined| {
         r.support >= MIN_FIRST_SUPPORT
@@ -227,7 +227,7 @@ fn first_pass(
     };
     let middle = 0.5 * (range.min + range.max);
     let shift = RETRY_SHIFT_FRACTION * middle;
-    let all_starts = [
+    let starts = [
         c,
         Circle { r: middle, ..c },
         Circle {
@@ -252,7 +252,8 @@ fn first_pass(
         },
     ];
     let mut first = None;
-    for (k, start) in all_starts.into_iter().enumerate().take(starts) {
+    let tries = if retry { starts.len() } else { 1 };
+    for (k, start) in starts.into_iter().enumerate().take(tries) {
         if tried.len() == k {
             tried.push(refine::fit(image, start, &[], rule));
         }
@@ -264,9 +265,6 @@ fn first_pass(
     }
     Err(first)
 }
-
-/// Retries of a failed candidate: its class's middle radius at its centre and shifted four ways.
-const RETRY_STARTS: usize = 5;
 
 /// Whether each candidate lies inside a circle that another candidate's first start found with
 /// a strong rim ([`MIN_SUPPORT`]). Its retries start within a quarter of its class's middle
@@ -405,7 +403,7 @@ fn find_disks(
     let mut first: Vec<Result<Refined, Option<Refined>>> = candidates
         .par_iter()
         .zip(fits.par_iter_mut())
-        .map(|(&(c, class), tried)| first_pass(image, c, classes[class], rule, tried, 1))
+        .map(|(&(c, class), tried)| first_pass(image, c, classes[class], rule, tried, false))
         .collect();
     let settled = inside_strong(candidates, &first);
     first
@@ -414,7 +412,7 @@ fn find_disks(
         .zip(settled.par_iter())
         .filter(|((result, _), &settled)| result.is_err() && !settled)
         .for_each(|((result, (&(c, class), tried)), _)| {
-            *result = first_pass(image, c, classes[class], rule, tried, RETRY_STARTS + 1);
+            *result = first_pass(image, c, classes[class], rule, tried, true);
         });
     let mut kept: Vec<(Refined, usize)> = Vec::new();
     for ((c, class), refined) in candidates.iter().zip(first) {

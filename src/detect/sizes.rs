@@ -19,8 +19,9 @@
 //!    (Otsu's rule); two classes are kept when both hold [`MIN_CLASS_SHARE`] of the disks and
 //!    their medians lie [`MIN_SEPARATION`] pooled robust standard deviations apart, otherwise
 //!    one. A group holding less than [`MIN_CLASS_AREA_SHARE`] of the disks' area is set aside
-//!    (small circles found on marks or fringes) and the rest split again. Each class spans its median log-radius ±
-//!    [`RANGE_SIGMAS`] robust standard deviations, at least ± [`MIN_RANGE_HALF`].
+//!    (small circles found on marks or fringes) and the rest split again. Each class spans its
+//!    median log-radius ± [`RANGE_SIGMAS`] robust standard deviations, at least ±
+//!    [`MIN_RANGE_HALF`].
 
 use super::disks::{self, RadiusRange, Region};
 use super::{DetectError, PictureKind};
@@ -82,7 +83,8 @@ pub struct SizeEstimate {
     pub picture: PictureKind,
     /// The radius of the bin that found the most disk area, pixels.
     pub best_radius: f64,
-    /// The radii of the disks of the final detection, pixels, ascending.
+    /// The radii of the disks of step 2's detection, those the edge cuts left out, pixels,
+    /// ascending.
     pub radii: Vec<f64>,
 }
 
@@ -232,10 +234,13 @@ pub fn classes(radii: &[f64]) -> Vec<RadiusRange> {
         .iter()
         .map(|g| {
             let logs: Vec<f64> = g.iter().map(|r| r.ln()).collect();
-            let half = (RANGE_SIGMAS * robust_spread(&logs)).max(MIN_RANGE_HALF);
+            let (centre, half) = (
+                median(&logs),
+                (RANGE_SIGMAS * robust_spread(&logs)).max(MIN_RANGE_HALF),
+            );
             RadiusRange {
-                min: (median(&logs) - half).exp(),
-                max: (median(&logs) + half).exp(),
+                min: (centre - half).exp(),
+                max: (centre + half).exp(),
             }
         })
         .collect();
