@@ -300,6 +300,10 @@ fn numbers_out_of_range_are_errors_not_panics() {
             "px-per-d = 0: must lie in",
         ),
         (
+            vec!["validate", "--face-inset-px", "10"],
+            "face-inset-px = 10: must be under a quarter of px-per-d",
+        ),
+        (
             vec!["validate", "--size-ratio", "7"],
             "size-ratio = 7: must be",
         ),

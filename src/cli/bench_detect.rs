@@ -53,6 +53,7 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             fringes: 0.5,
             margin_px: None,
             rho: validate::RHO,
+            face_inset_px: 0.0,
         };
         let trial = validate::render_and_analyse(&frame, &case, 1, None)?;
         let settings = validate::settings(&case, None, None);

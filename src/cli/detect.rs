@@ -77,18 +77,26 @@ pub struct DetectArgs {
     /// --calibration, else 2.5% of the smallest class's diameter, at least 1 px).
     #[arg(long)]
     pub margin_px: Option<f64>,
-    /// Two disks touch when their centres are closer than r_i + r_j + this, pixels (default:
-    /// 2% of the smallest class's diameter, at least 1.5 px).
+    /// Two disks touch when their centres are closer than r_i + r_j + the contact gap + this,
+    /// pixels (default: 2% of the smallest class's diameter, at least 1.5 px).
     #[arg(long)]
     pub contact_tol_px: Option<f64>,
-    /// A disk touches a side of the container (walls.csv) when its rim is closer than this,
-    /// pixels (default: the contact tolerance plus a quarter of the smallest class's diameter).
+    /// The apparent gap between touching disks' outlines, pixels, where the disks' faces show
+    /// inset from their edges (a dark band at each rim). Default: measured on the disks, as the
+    /// peak of each disk's nearest gap when it lies above 0, is narrow and is under 0.15 of the
+    /// smallest radius (else 0); written to frame.json
+    #[arg(long)]
+    pub contact_gap_px: Option<f64>,
+    /// A disk touches a side of the container (walls.csv) when its rim is closer than half the
+    /// contact gap + this, pixels (default: the contact tolerance plus a quarter of the smallest
+    /// class's diameter).
     #[arg(long)]
     pub wall_tol_px: Option<f64>,
     /// A contact must not show a gap darker than this in the detection image: 0 where the two
     /// disks merge, 1 for a gap as dark as a wide one. Default 0.1 when the disks are found on
-    /// a bright-field picture (see --picture); off otherwise, since fringes make a polarized
-    /// disk's inside uneven.
+    /// a bright-field picture (see --picture) whose contact gap is under half the tolerance;
+    /// off otherwise, since fringes make a polarized disk's inside uneven and inset faces show
+    /// a dark line at every contact.
     #[arg(long)]
     pub contact_darkness_max: Option<f64>,
     /// Also require at least this G² near the contact point, (full scale)² per px².
@@ -226,6 +234,11 @@ impl DetectArgs {
         if !(tol_px >= 0.0 && tol_px.is_finite()) {
             bail!("--contact-tol-px {tol_px}: must be ≥ 0");
         }
+        if let Some(gap) = self.contact_gap_px {
+            if !(gap >= 0.0 && gap.is_finite()) {
+                bail!("--contact-gap-px {gap}: must be ≥ 0");
+            }
+        }
         let wall_tol_px = self
             .wall_tol_px
             .unwrap_or_else(|| contacts::default_wall_tol_px(&classes));
@@ -275,6 +288,7 @@ impl DetectArgs {
                 contacts: ContactRule {
                     tol_px,
                     wall_tol_px,
+                    gap_px: self.contact_gap_px,
                     g2_min: self.contact_g2_min,
                     darkness_max: self.contact_darkness_max,
                 },

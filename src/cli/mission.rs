@@ -180,6 +180,7 @@ fn photograph(
             contacts: ContactRule {
                 tol_px: contacts::default_tol_px(&classes),
                 wall_tol_px: contacts::default_wall_tol_px(&classes),
+                gap_px: None,
                 g2_min: None,
                 darkness_max: None,
             },

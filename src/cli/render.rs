@@ -87,6 +87,10 @@ pub struct RenderArgs {
     /// times its distance from the picture's centre, and the bright field shows both.
     #[arg(long, default_value_t = DEFAULT.parallax)]
     pub parallax: f64,
+    /// The bright field shows each disk's face inset from its edge by this, pixels (a dark
+    /// band at the rim, as a chamfered or roughly cut disk's side refracts the light away).
+    #[arg(long, default_value_t = DEFAULT.face_inset_px)]
+    pub face_inset_px: f64,
     /// Seed of the noise; each frame mixes it with its path below the root.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -116,6 +120,7 @@ impl RenderArgs {
             color: self.color,
             margin: self.margin,
             parallax: self.parallax,
+            face_inset_px: self.face_inset_px,
         };
         cam.check()?;
         Ok(cam)

@@ -53,6 +53,10 @@ pub struct ValidateArgs {
     /// Packing fraction of the rendered packings (the frictional disks jam at 0.789).
     #[arg(long, default_value_t = validate::RHO)]
     pub rho: f64,
+    /// The bright field shows each disk's face inset from its edge by this, pixels, as real
+    /// disks' chamfered or rough sides do: touching disks stand twice this apart.
+    #[arg(long, default_value_t = 0.0)]
+    pub face_inset_px: f64,
     /// G² margin, pixels (default: `photonet detect`'s, 2.5% of the diameter, at least 1 px).
     #[arg(long)]
     pub margin_px: Option<f64>,
@@ -95,6 +99,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
                     fringes: n,
                     margin_px: args.margin_px,
                     rho: args.rho,
+                    face_inset_px: args.face_inset_px,
                 })
             })
         })

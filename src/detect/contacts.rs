@@ -22,13 +22,101 @@ pub fn default_tol_px(classes: &[RadiusRange]) -> f64 {
 /// precision (`photonet validate`).
 pub const DEFAULT_DARKNESS_MAX: f64 = 0.1;
 
+/// Fewest disks whose nearest gaps can set an [`apparent_gap_px`].
+const MIN_GAP_DISKS: usize = 8;
+
+/// Largest [`apparent_gap_px`], in radii of the smallest class (`min` of its range): disks
+/// standing further apart than this do not touch, whatever their faces look like.
+const MAX_GAP_RADII: f64 = 0.15;
+
+/// The apparent gap between touching disks' outlines, pixels. In a bright-field picture the
+/// faces of real disks often show inset from their edges (light meeting a disk's side near its
+/// rim, a chamfer or a rough cut, is refracted away: a dark band a pixel or two wide), so that
+/// touching disks stand a few pixels apart, and so do the circles fitted to their faces. Each
+/// disk's nearest gap d − r_i − r_j then peaks there, as it peaks at 0 where the outlines meet.
+/// The apparent gap is the median of the disks' nearest gaps where that median is positive and
+/// within [`MAX_GAP_RADII`] of the smallest radius and their robust spread is within
+/// `tol_px` (a peak, not the spread of a loose packing); 0 otherwise.
+pub fn apparent_gap_px(circles: &[Circle], classes: &[RadiusRange], tol_px: f64) -> f64 {
+    let r_min = classes.iter().map(|c| c.min).fold(f64::INFINITY, f64::min);
+    let max_gap = MAX_GAP_RADII * r_min;
+    if circles.len() < MIN_GAP_DISKS || !max_gap.is_finite() {
+        return 0.0;
+    }
+    let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
+    // A disk with no neighbour within reach counts as an infinite gap.
+    let mut nearest = vec![f64::INFINITY; circles.len()];
+    let reach = max_gap + tol_px;
+    for (i, j) in close_pairs(circles, 2.0 * max_r + reach, |i, j| {
+        circles[i].r + circles[j].r + reach
+    }) {
+        let (a, b) = (circles[i], circles[j]);
+        let g = (b.x - a.x).hypot(b.y - a.y) - a.r - b.r;
+        nearest[i] = nearest[i].min(g);
+        nearest[j] = nearest[j].min(g);
+    }
+    nearest.sort_unstable_by(f64::total_cmp);
+    let m = super::median(&nearest);
+    let peaked = m > 0.0 && m <= max_gap && super::robust_spread(&nearest) <= tol_px;
+    if peaked {
+        m
+    } else {
+        0.0
+    }
+}
+
+/// Whether touching disks merge in the detection image, so that [`gap_darkness`] can tell a
+/// contact from a near miss: the median darkness of each disk's nearest pair, among the pairs
+/// within `gap_px` + `tol_px` of touching, is at most [`DEFAULT_DARKNESS_MAX`]. Where the faces
+/// show inset from their edges (see [`apparent_gap_px`]) a dark line divides touching disks
+/// too; in an overlapping packing of soft disks whose overlaps are about twice the inset, some
+/// of the pairs merge and some do not, and the gap test would keep only the first.
+pub fn faces_merge(image: &GreyImage, disks: &[Disk], gap_px: f64, tol_px: f64) -> bool {
+    let levels = PictureLevels::measure(image, disks);
+    let circles: Vec<Circle> = disks.iter().map(|d| d.circle).collect();
+    let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
+    let reach = gap_px + tol_px;
+    let mut nearest: Vec<Option<(f64, usize)>> = vec![None; circles.len()];
+    for (i, j) in close_pairs(&circles, 2.0 * max_r + reach, |i, j| {
+        circles[i].r + circles[j].r + reach
+    }) {
+        let (a, b) = (circles[i], circles[j]);
+        let g = (b.x - a.x).hypot(b.y - a.y) - a.r - b.r;
+        for (k, other) in [(i, j), (j, i)] {
+            if nearest[k].map_or(true, |(best, _)| g < best) {
+                nearest[k] = Some((g, other));
+            }
+        }
+    }
+    let mut darkness: Vec<f64> = nearest
+        .iter()
+        .enumerate()
+        .filter_map(|(k, n)| n.map(|(_, other)| (k, other)))
+        .filter(|(k, other)| k < other || nearest[*other].map_or(true, |(_, o)| o != *k))
+        .map(|(k, other)| {
+            let (a, b) = (circles[k], circles[other]);
+            let [x, y] = crate::layout::halfway([a.x, a.y, a.r], [b.x, b.y, b.r]);
+            gap_darkness(image, a, b, x, y, levels)
+        })
+        .collect();
+    if darkness.is_empty() {
+        return true;
+    }
+    darkness.sort_unstable_by(f64::total_cmp);
+    super::median(&darkness) <= DEFAULT_DARKNESS_MAX
+}
+
 /// How contacts are decided.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct ContactRule {
-    /// Two disks touch when their centres are closer than r_i + r_j + this, pixels.
+    /// Two disks touch when their centres are closer than r_i + r_j + `gap_px` + this, pixels.
     pub tol_px: f64,
-    /// A disk touches a side of the container when its rim is closer than this, pixels.
+    /// A disk touches a side of the container when its rim is closer than `gap_px`/2 + this,
+    /// pixels.
     pub wall_tol_px: f64,
+    /// The apparent gap between touching disks' outlines, pixels (see [`apparent_gap_px`]);
+    /// `None` in the settings: measured on the disks found.
+    pub gap_px: Option<f64>,
     /// When set, a geometric contact also needs at least this G² (full scale² per px²) within
     /// a fifth of the smaller radius of the contact point.
     pub g2_min: Option<f64>,
@@ -129,17 +217,22 @@ pub fn contacts(
     let circles: Vec<Circle> = disks.iter().map(|d| d.circle).collect();
     let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
     let parallax = parallax.unwrap_or(Parallax::NONE);
+    let gap = rule.gap_px.unwrap_or(0.0);
     let max_bulge = circles
         .iter()
         .map(|c| parallax.largest_bulge(c.x, c.y))
         .fold(0.0, f64::max);
-    close_pairs(&circles, 2.0 * (max_r + max_bulge) + rule.tol_px, |i, j| {
-        let (a, b) = (circles[i], circles[j]);
-        let theta = (b.y - a.y).atan2(b.x - a.x);
-        let n = (theta.cos(), theta.sin());
-        let slack = parallax.bulge(a.x, a.y, n) + parallax.bulge(b.x, b.y, n);
-        a.r + b.r + rule.tol_px + slack
-    })
+    close_pairs(
+        &circles,
+        2.0 * (max_r + max_bulge) + gap + rule.tol_px,
+        |i, j| {
+            let (a, b) = (circles[i], circles[j]);
+            let theta = (b.y - a.y).atan2(b.x - a.x);
+            let n = (theta.cos(), theta.sin());
+            let slack = parallax.bulge(a.x, a.y, n) + parallax.bulge(b.x, b.y, n);
+            a.r + b.r + gap + rule.tol_px + slack
+        },
+    )
     .into_iter()
     .filter_map(|(i, j)| {
         let (a, b) = (circles[i], circles[j]);
@@ -196,6 +289,42 @@ pub fn wall_contacts(disks: &[Disk], domain: &Domain, tol_px: f64) -> Vec<(usize
 mod tests {
     use super::*;
 
+    /// A triangular lattice of disks of radius `r` whose outlines stand `gap` px apart, each
+    /// centre moved by `jitter` px (a fixed pseudo-random pattern).
+    fn lattice(r: f64, gap: f64, jitter: f64) -> Vec<Circle> {
+        let pitch = 2.0 * r + gap;
+        (0..36)
+            .map(|k| {
+                let (row, col) = ((k / 6) as f64, (k % 6) as f64);
+                let wobble = |s: f64| jitter * (s * 12.9898 + k as f64 * 78.233).sin();
+                Circle {
+                    x: pitch * (col + 0.5 * (row % 2.0)) + wobble(1.0),
+                    y: pitch * row * 0.75_f64.sqrt() + wobble(2.0),
+                    r,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_gap_between_touching_faces_is_read_off_a_packing_and_only_off_a_packing() {
+        let classes = [RadiusRange {
+            min: 45.0,
+            max: 56.0,
+        }];
+        let gap = |circles: &[Circle]| apparent_gap_px(circles, &classes, 2.0);
+        // Faces inset by 2 px: touching disks stand 4 px apart.
+        assert!((gap(&lattice(50.0, 4.0, 0.3)) - 4.0).abs() < 0.5);
+        // Outlines that meet or overlap: no gap.
+        assert_eq!(gap(&lattice(50.0, -1.0, 0.3)), 0.0);
+        // A loose packing (nearest gaps spread over ±3 px about 5 px) and a dilute one (20 px
+        // apart, beyond 0.15 r) are not packings of inset faces.
+        assert_eq!(gap(&lattice(50.0, 5.0, 3.0)), 0.0);
+        assert_eq!(gap(&lattice(50.0, 20.0, 0.3)), 0.0);
+        // Too few disks to tell.
+        assert_eq!(gap(&lattice(50.0, 4.0, 0.3)[..6]), 0.0);
+    }
+
     #[test]
     fn a_picture_in_parallax_widens_each_pairs_tolerance_by_both_bulges() {
         // Two disks of radius 40, 5 px apart along x, 300 and 380 px right of the principal
@@ -217,6 +346,7 @@ mod tests {
         let rule = ContactRule {
             tol_px: 2.0,
             wall_tol_px: 2.0,
+            gap_px: None,
             g2_min: None,
             darkness_max: None,
         };

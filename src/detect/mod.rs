@@ -71,6 +71,20 @@ pub(crate) fn percentiles<const N: usize>(values: &[f32], qs: [f64; N]) -> [f32;
     qs.map(|q| sample[((sample.len() - 1) as f64 * q).round() as usize])
 }
 
+/// The median of the ascending `xs` (not empty).
+pub(crate) fn median(xs: &[f64]) -> f64 {
+    0.5 * (xs[(xs.len() - 1) / 2] + xs[xs.len() / 2])
+}
+
+/// The robust standard deviation of the ascending `xs`: 1.4826 × their median absolute
+/// deviation (a Gaussian's σ; a few stray values do not move it).
+pub(crate) fn robust_spread(xs: &[f64]) -> f64 {
+    let m = median(xs);
+    let mut dev: Vec<f64> = xs.iter().map(|x| (x - m).abs()).collect();
+    dev.sort_by(f64::total_cmp);
+    1.4826 * median(&dev)
+}
+
 /// What a detection picture shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PictureKind {
@@ -304,10 +318,6 @@ pub fn find(
     disks::keep_region(&mut detection, settings.region);
     let detect_on = &detect_on;
     let foreground = picture_kind.foreground();
-    let mut rule = settings.contacts;
-    if foreground == Foreground::LocalMean && !fringed && rule.darkness_max.is_none() {
-        rule.darkness_max = Some(contacts::DEFAULT_DARKNESS_MAX);
-    }
     if detection.disks.is_empty() {
         let ranges: Vec<String> = settings
             .classes
@@ -319,6 +329,19 @@ pub fn find(
             rejected: detection.rejected.len(),
         });
     }
+    let mut rule = settings.contacts;
+    let circles: Vec<_> = detection.disks.iter().map(|d| d.circle).collect();
+    let gap = rule
+        .gap_px
+        .unwrap_or_else(|| contacts::apparent_gap_px(&circles, &settings.classes, rule.tol_px));
+    rule.gap_px = Some(gap);
+    if foreground == Foreground::LocalMean
+        && !fringed
+        && rule.darkness_max.is_none()
+        && contacts::faces_merge(detect_on, &detection.disks, gap, rule.tol_px)
+    {
+        rule.darkness_max = Some(contacts::DEFAULT_DARKNESS_MAX);
+    }
     let contacts = contacts::contacts(
         &detection.disks,
         detection.parallax,
@@ -327,7 +350,7 @@ pub fn find(
         rule,
     );
     let domain = domain(&detection, settings.region);
-    let walls = contacts::wall_contacts(&detection.disks, &domain, rule.wall_tol_px);
+    let walls = contacts::wall_contacts(&detection.disks, &domain, rule.wall_tol_px + 0.5 * gap);
     Ok(Found {
         detection,
         contacts,

@@ -24,7 +24,7 @@
 //!    [`MIN_RANGE_HALF`].
 
 use super::disks::{self, RadiusRange, Region};
-use super::{DetectError, PictureKind};
+use super::{median, robust_spread, DetectError, PictureKind};
 use crate::picture::GreyImage;
 use rayon::prelude::*;
 
@@ -270,20 +270,6 @@ fn otsu_split(radii: &[f64]) -> Option<usize> {
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(k, _)| k)
         .filter(|&k| separation(&logs[..k], &logs[k..]) >= MIN_SEPARATION)
-}
-
-/// The median of the ascending `xs`.
-fn median(xs: &[f64]) -> f64 {
-    0.5 * (xs[(xs.len() - 1) / 2] + xs[xs.len() / 2])
-}
-
-/// The robust standard deviation of the ascending `xs`: 1.4826 × their median absolute
-/// deviation (a Gaussian's σ; a few stray values do not move it).
-fn robust_spread(xs: &[f64]) -> f64 {
-    let m = median(xs);
-    let mut dev: Vec<f64> = xs.iter().map(|x| (x - m).abs()).collect();
-    dev.sort_by(f64::total_cmp);
-    1.4826 * median(&dev)
 }
 
 /// How far apart the ascending groups `a` and `b` lie: the gap between their medians in pooled

@@ -78,6 +78,8 @@ pub struct Case {
     pub margin_px: Option<f64>,
     /// Packing fraction of the rendered packings.
     pub rho: f64,
+    /// The bright field's face inset, pixels ([`Camera::face_inset_px`]).
+    pub face_inset_px: f64,
 }
 
 /// How well the pipeline did on one case.
@@ -97,9 +99,10 @@ pub struct Metrics {
     pub precision: f64,
     /// Root-mean-square centre error of matched disks, pixels.
     pub centre_rms_px: f64,
-    /// Root-mean-square radius error of matched disks, pixels.
+    /// Root-mean-square radius error of matched disks, pixels, against the radius of the face
+    /// the bright field shows (the true radius less [`Case::face_inset_px`]).
     pub radius_rms_px: f64,
-    /// Mean radius error (detected − true) of matched disks, pixels.
+    /// Mean radius error (detected − face) of matched disks, pixels.
     pub radius_bias_px: f64,
     /// The calibration fitted on the first packing.
     pub calibration: Calibration,
@@ -149,6 +152,7 @@ pub fn camera(case: &Case, frame: &Frame) -> Result<Camera, ValidationError> {
             fringe_value,
             ..Camera::DEFAULT.optics
         },
+        face_inset_px: case.face_inset_px,
         ..Camera::DEFAULT
     })
 }
@@ -165,6 +169,7 @@ pub fn check_case(case: &Case) -> Result<f64, ValidationError> {
     params.check()?;
     let cam = Camera {
         px_per_d: case.px_per_d,
+        face_inset_px: case.face_inset_px,
         ..Camera::default()
     };
     cam.check()?;
@@ -241,8 +246,9 @@ pub fn settings(case: &Case, calibration: Option<Calibration>, optics: Option<Op
             contacts: ContactRule {
                 tol_px: contacts::default_tol_px(&classes),
                 wall_tol_px: contacts::default_wall_tol_px(&classes),
+                gap_px: None,
                 g2_min: None,
-                darkness_max: Some(contacts::DEFAULT_DARKNESS_MAX),
+                darkness_max: None,
             },
         },
         stress: StressSettings {
@@ -463,8 +469,9 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> Result<Metrics, ValidationE
         if let Some(k) = *m {
             let c = disks[d].circle;
             centre2 += (c.x - p.x[k]).powi(2) + (c.y - p.y[k]).powi(2);
-            radius2 += (c.r - p.r[k]).powi(2);
-            radius1 += c.r - p.r[k];
+            let face = p.r[k] - case.face_inset_px;
+            radius2 += (c.r - face).powi(2);
+            radius1 += c.r - face;
         }
     }
     let in_range: Vec<(f64, f64, f64)> = matches

@@ -44,6 +44,12 @@ pub struct Camera {
     /// the polarized image shows the mid-plane (0: telecentric).
     #[serde(default)]
     pub parallax: f64,
+    /// Bright-field image: each disk's face shows inset from its edge by this, pixels (light
+    /// meeting the disk's side near its rim, a chamfer or a rough cut, is refracted away), so
+    /// that touching disks show a dark line twice this wide between them (0: faces reach the
+    /// edges).
+    #[serde(default)]
+    pub face_inset_px: f64,
 }
 
 impl Default for Camera {
@@ -76,6 +82,7 @@ impl Camera {
         color: false,
         margin: 0.5,
         parallax: 0.0,
+        face_inset_px: 0.0,
     };
 
     /// The optics with the fringe value per pixel (force per pixel, stresses in pixels), as
@@ -117,10 +124,17 @@ impl Camera {
             ("full-well", self.full_well),
             ("margin", self.margin),
             ("parallax", self.parallax),
+            ("face-inset-px", self.face_inset_px),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
                 return Err(format!("{name} = {v}: must be ≥ 0"));
             }
+        }
+        if self.face_inset_px >= 0.25 * self.px_per_d {
+            return Err(format!(
+                "face-inset-px = {}: must be under a quarter of px-per-d ({})",
+                self.face_inset_px, self.px_per_d
+            ));
         }
         Ok(())
     }
@@ -288,15 +302,15 @@ impl DiskGrid {
     }
 
     /// Whether the bright field shows a disk at (x, y), the disks' faces at **c** ± **u**/2, **u**
-    /// = k (**c** − `centre`): inside a silhouette (within r of the segment between the faces'
-    /// centres) and on no face's edge (within `edge` of its rim).
+    /// = k (**c** − `centre`): inside a silhouette (within r − `inset` of the segment between
+    /// the faces' centres) and on no face's edge (within `edge` of its rim).
     fn in_silhouette(
         &self,
         frame: &Frame,
         (x, y): (f64, f64),
-        k: f64,
-        centre: [f64; 2],
+        (k, centre): (f64, [f64; 2]),
         edge: f64,
+        inset: f64,
     ) -> bool {
         let p = &frame.particles;
         let mut inside = false;
@@ -319,7 +333,8 @@ impl DiskGrid {
             } else {
                 0.0
             };
-            inside |= (dx - t * half[0]).powi(2) + (dy - t * half[1]).powi(2) < p.r[i] * p.r[i];
+            let face = p.r[i] - inset;
+            inside |= (dx - t * half[0]).powi(2) + (dy - t * half[1]).powi(2) < face * face;
         }
         inside
     }
@@ -382,9 +397,14 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
                             }
                             None => pol += optics.background,
                         }
-                        let lit = if cam.parallax > 0.0 {
-                            let edge = FACE_EDGE_PX / s;
-                            grid.in_silhouette(frame, (x, y), cam.parallax, centre, edge)
+                        let lit = if cam.parallax > 0.0 || cam.face_inset_px > 0.0 {
+                            let edge = if cam.parallax > 0.0 {
+                                FACE_EDGE_PX / s
+                            } else {
+                                0.0
+                            };
+                            let lens = (cam.parallax, centre);
+                            grid.in_silhouette(frame, (x, y), lens, edge, cam.face_inset_px / s)
                         } else {
                             inside.is_some()
                         };
