@@ -15,6 +15,7 @@ fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
         margin_px: None,
         rho: validate::RHO,
         face_inset_px: 0.0,
+        jpeg_quality: None,
     };
     validate::run_case(&c, None).unwrap()
 }
@@ -72,10 +73,11 @@ fn at_40_and_60_px_per_diameter_disks_contacts_and_g2_meet_the_targets() {
 /// rough side refracts the light away: PeGS2's Step09 photos, 2 px at 100 px per diameter), so
 /// that a dark line divides touching disks. The contact gap is read off the packing and the gap
 /// test is left out: the contacts are found (with the gap test 14% of them were, at 40 px/d).
+/// The pictures are also saved as JPEG files of quality 75, as most cameras deliver them.
 /// (Bidisperse, one small rattler of 153 at the top wall, 0.3 r from its neighbours' faces,
 /// falls out of the packing's cluster: recall 0.993.)
 #[test]
-fn contacts_are_found_between_disks_whose_faces_show_inset() {
+fn every_target_holds_on_jpeg_pictures_of_disks_whose_faces_show_inset() {
     let c = Case {
         px_per_d: 40.0,
         size_ratio: 1.0,
@@ -85,6 +87,7 @@ fn contacts_are_found_between_disks_whose_faces_show_inset() {
         margin_px: None,
         rho: validate::RHO,
         face_inset_px: 1.0,
+        jpeg_quality: Some(75),
     };
     assert_geometry(&validate::run_case(&c, None).unwrap(), 0.15);
 }
@@ -733,6 +736,7 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
             margin_px: None,
             rho: validate::RHO,
             face_inset_px: 0.0,
+            jpeg_quality: None,
         };
         let case = EnsembleCase {
             look,
@@ -821,6 +825,7 @@ fn auto_picks_the_picture_model_that_finds_the_disks() {
         margin_px: None,
         rho: validate::RHO,
         face_inset_px: 0.0,
+        jpeg_quality: None,
     };
     let truth = validate::packing(1.0, 12, validate::RHO, 3).unwrap();
     let cam = validate::camera(&look, &truth).unwrap();
@@ -861,6 +866,7 @@ fn the_disks_sizes_are_estimated_when_none_are_given() {
             margin_px: None,
             rho: validate::RHO,
             face_inset_px: 0.0,
+            jpeg_quality: None,
         };
         let truth = validate::packing(size_ratio, 12, validate::RHO, seed).unwrap();
         let cam = validate::camera(&look, &truth).unwrap();

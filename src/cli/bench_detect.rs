@@ -54,6 +54,7 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             margin_px: None,
             rho: validate::RHO,
             face_inset_px: 0.0,
+            jpeg_quality: None,
         };
         let trial = validate::render_and_analyse(&frame, &case, 1, None)?;
         let settings = validate::settings(&case, None, None);

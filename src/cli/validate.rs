@@ -57,6 +57,10 @@ pub struct ValidateArgs {
     /// disks' chamfered or rough sides do: touching disks stand twice this apart.
     #[arg(long, default_value_t = 0.0)]
     pub face_inset_px: f64,
+    /// Save the pictures as 8-bit JPEG files of this quality (1–100) and read them back, as
+    /// most cameras deliver them (default: lossless, at the camera's bit depth).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=100))]
+    pub jpeg_quality: Option<u8>,
     /// G² margin, pixels (default: `photonet detect`'s, 2.5% of the diameter, at least 1 px).
     #[arg(long)]
     pub margin_px: Option<f64>,
@@ -100,6 +104,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
                     margin_px: args.margin_px,
                     rho: args.rho,
                     face_inset_px: args.face_inset_px,
+                    jpeg_quality: args.jpeg_quality,
                 })
             })
         })

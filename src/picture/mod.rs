@@ -244,6 +244,19 @@ fn check_png_palette(bytes: &[u8], path: &Path) -> Result<(), PictureError> {
     Ok(())
 }
 
+/// `image` (8 bits per channel) as a camera saving JPEG files of `quality` (1–100) gives it
+/// back: encoded, with its block artefacts and, in colour, its subsampled chroma, and decoded.
+pub fn jpeg_round_trip(image: &DynamicImage, quality: u8) -> DynamicImage {
+    let mut bytes = Vec::new();
+    image
+        .write_with_encoder(image::codecs::jpeg::JpegEncoder::new_with_quality(
+            &mut bytes, quality,
+        ))
+        .expect("an 8-bit picture encodes to memory");
+    image::load_from_memory_with_format(&bytes, image::ImageFormat::Jpeg)
+        .expect("the encoder's own bytes decode")
+}
+
 /// One channel of `image` as intensities in [0, 1] (16-bit values kept at full precision).
 pub fn channel(image: &DynamicImage, channel: Channel) -> GreyImage {
     let (width, height) = (image.width() as usize, image.height() as usize);

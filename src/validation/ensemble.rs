@@ -7,7 +7,7 @@
 //! separates what the forces change from what the detected contacts and walls change.
 
 use super::{
-    camera, match_disks, packing, quantize, settings, write_failed, write_pictures, Case,
+    camera, match_disks, packing, photograph, settings, write_failed, write_pictures, Case,
     ValidationError,
 };
 use crate::analysis::network::Network;
@@ -270,12 +270,13 @@ fn read_back(
 ) -> Result<Triple, ValidationError> {
     let cam = camera(&case.look, &truth)?;
     let r = render::render(&truth, &cam, seed);
+    let jpeg = case.look.jpeg_quality;
     let (bright, polar) = match case.pictures {
         Look::TwoPictures => (
-            quantize(r.bright, r.width, r.height, cam.bits),
-            quantize(r.polar, r.width, r.height, cam.bits),
+            photograph(r.bright, r.width, r.height, cam.bits, jpeg),
+            photograph(r.polar, r.width, r.height, cam.bits, jpeg),
         ),
-        Look::Rgb => split_rgb(&r.bright, &r.polar, r.width, r.height),
+        Look::Rgb => split_rgb(&r.bright, &r.polar, (r.width, r.height), jpeg),
     };
     let with_optics = settings(&case.look, None, Some(cam.pixel_optics()));
     let analysed = pipeline::analyse(&bright, &polar, true, &with_optics, |_| Default::default())?;
@@ -339,9 +340,15 @@ fn write_packing(
 }
 
 /// The two renderings packed into one 8-bit RGB picture (bright in red, polarized in green,
-/// blue empty) and split again by [`picture::channel`], as `detect --channel red
-/// --stress-channel green` reads a colour photograph.
-fn split_rgb(bright: &[f32], polar: &[f32], width: usize, height: usize) -> (GreyImage, GreyImage) {
+/// blue empty), saved as a JPEG of quality `jpeg` and read back when set, and split again by
+/// [`picture::channel`], as `detect --channel red --stress-channel green` reads a colour
+/// photograph.
+fn split_rgb(
+    bright: &[f32],
+    polar: &[f32],
+    (width, height): (usize, usize),
+    jpeg: Option<u8>,
+) -> (GreyImage, GreyImage) {
     let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
     let pixels: Vec<u8> = bright
         .iter()
@@ -350,7 +357,10 @@ fn split_rgb(bright: &[f32], polar: &[f32], width: usize, height: usize) -> (Gre
         .collect();
     let rgb = image::RgbImage::from_raw(width as u32, height as u32, pixels)
         .expect("the buffer holds width × height pixels");
-    let picture = image::DynamicImage::ImageRgb8(rgb);
+    let mut picture = image::DynamicImage::ImageRgb8(rgb);
+    if let Some(quality) = jpeg {
+        picture = picture::jpeg_round_trip(&picture, quality);
+    }
     (
         picture::channel(&picture, Channel::Red),
         picture::channel(&picture, Channel::Green),

@@ -80,6 +80,9 @@ pub struct Case {
     pub rho: f64,
     /// The bright field's face inset, pixels ([`Camera::face_inset_px`]).
     pub face_inset_px: f64,
+    /// The pictures are saved as 8-bit JPEG files of this quality (1–100) and read back
+    /// (`None`: lossless, at the camera's bit depth).
+    pub jpeg_quality: Option<u8>,
 }
 
 /// How well the pipeline did on one case.
@@ -262,6 +265,28 @@ pub fn settings(case: &Case, calibration: Option<Calibration>, optics: Option<Op
     }
 }
 
+/// `values` as the camera writes them: quantized to `bits`, or with `jpeg` saved as an 8-bit
+/// JPEG of that quality and read back.
+pub fn photograph(
+    values: Vec<f32>,
+    width: usize,
+    height: usize,
+    bits: u8,
+    jpeg: Option<u8>,
+) -> GreyImage {
+    let Some(quality) = jpeg else {
+        return quantize(values, width, height, bits);
+    };
+    let bytes = values
+        .iter()
+        .map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+        .collect();
+    let grey = image::GrayImage::from_raw(width as u32, height as u32, bytes)
+        .expect("the buffer holds width × height pixels");
+    let saved = crate::picture::jpeg_round_trip(&image::DynamicImage::ImageLuma8(grey), quality);
+    crate::picture::channel(&saved, Channel::Gray)
+}
+
 /// `values` quantized to `bits` as the camera writes them.
 pub fn quantize(values: Vec<f32>, width: usize, height: usize, bits: u8) -> GreyImage {
     let full = ((1u32 << bits) - 1) as f32;
@@ -340,8 +365,9 @@ pub fn render_and_analyse(
 ) -> Result<Trial, ValidationError> {
     let cam = camera(case, frame)?;
     let r = camera::render(frame, &cam, seed);
-    let bright = quantize(r.bright, r.width, r.height, cam.bits);
-    let polar = quantize(r.polar, r.width, r.height, cam.bits);
+    let jpeg = case.jpeg_quality;
+    let bright = photograph(r.bright, r.width, r.height, cam.bits, jpeg);
+    let polar = photograph(r.polar, r.width, r.height, cam.bits, jpeg);
     let analysed = analyse(
         &bright,
         &polar,
