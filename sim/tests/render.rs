@@ -268,21 +268,36 @@ fn disks_appear_with_the_right_radius_at_the_right_pixel() {
         },
         ..ideal
     };
-    let image = render(&frame, &cam, 1);
-    let (mut count, mut sx, mut sy) = (0.0, 0.0, 0.0);
-    for row in 0..image.height {
-        for col in 0..image.width {
-            let v = image.bright[row * image.width + col] as f64;
-            let inside = (v - cam.gap_level) / (cam.disk_level - cam.gap_level);
-            count += inside;
-            sx += inside * (col as f64 + 0.5);
-            sy += inside * (row as f64 + 0.5);
+    // The bright disk's area, radius and centroid, pixels.
+    let lit = |image: &photonet_sim::render::camera::Rendered| {
+        let (mut count, mut sx, mut sy) = (0.0, 0.0, 0.0);
+        for row in 0..image.height {
+            for col in 0..image.width {
+                let v = image.bright[row * image.width + col] as f64;
+                let inside = (v - cam.gap_level) / (cam.disk_level - cam.gap_level);
+                count += inside;
+                sx += inside * (col as f64 + 0.5);
+                sy += inside * (row as f64 + 0.5);
+            }
         }
-    }
-    let radius = (count / PI).sqrt();
-    let (cx, cy) = (sx / count, sy / count);
+        ((count / PI).sqrt(), sx / count, sy / count)
+    };
+    let image = render(&frame, &cam, 1);
+    let (radius, cx, cy) = lit(&image);
     let truth = &image.truth.particles;
     assert!((radius - 0.45 * 40.0).abs() < 0.05, "radius {radius} px");
+    // A face inset by 1.5 px shows 1.5 px smaller, about the same centre.
+    let inset = render(
+        &frame,
+        &Camera {
+            face_inset_px: 1.5,
+            ..cam
+        },
+        1,
+    );
+    let (face, fx, fy) = lit(&inset);
+    assert!((face - (0.45 * 40.0 - 1.5)).abs() < 0.05, "face {face} px");
+    assert!((fx - cx).abs() < 0.02 && (fy - cy).abs() < 0.02);
     assert!(
         (truth.x[0] - 1.3 * 40.0).abs() < 1e-9 && (truth.y[0] - (2.0 - 0.7) * 40.0).abs() < 1e-9
     );
