@@ -4,7 +4,9 @@
 # resumes after the last one (a case is done when its JSON exists).
 #   [JOBS=N] scripts/validate-matrix.sh OUT_DIR [REALIZATIONS]
 # Each case writes OUT_DIR/px<P>_q<Q>_n<N>.log (the printed comparison, with a line of progress
-# per packing) and .json (every figure). JOBS cases run at once, each on one thread.
+# per packing) and .json (every figure). JOBS cases run at once, each on one thread. Each packing
+# read back is kept below OUT_DIR/packings/ (pictures and frames, not committed), so an
+# interrupted case resumes from its last complete packing.
 set -euo pipefail
 out=${1:?usage: [JOBS=N] scripts/validate-matrix.sh OUT_DIR [REALIZATIONS]}
 export realizations=${2:-4}
@@ -29,7 +31,8 @@ run_case() {
   # A case that misses a target exits non-zero; its figures are written all the same.
   RAYON_NUM_THREADS=${RAYON_NUM_THREADS:-$([ "$JOBS" -gt 1 ] && echo 1 || nproc)} \
     "$photonet" validate --ensemble --px-per-d "$px" --size-ratio "$q" --fringes "$n" \
-    --realizations "$realizations" --out "$out/$name.json" > "$out/$name.log" 2>&1 || true
+    --realizations "$realizations" --keep "$out/packings" --out "$out/$name.json" \
+    > "$out/$name.log" 2>&1 || true
   [ -s "$out/$name.json" ] || { echo "$name failed: see $out/$name.log" >&2; return 1; }
 }
 export -f run_case

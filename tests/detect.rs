@@ -807,6 +807,43 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
     }
 }
 
+/// An ensemble whose packings are kept resumes from them: a rerun reads each complete packing
+/// back instead of simulating it again and gives the same figures, and a folder kept for another
+/// case is refused.
+#[test]
+fn an_ensemble_resumes_from_its_kept_packings_and_only_its_own() {
+    use photonet::validation::ensemble::{self, EnsembleCase, Look};
+    use photonet::validation::ValidationError;
+    let dir = util::tempdir();
+    let case = |seed: u64| EnsembleCase {
+        look: Case {
+            px_per_d: 30.0,
+            size_ratio: 1.0,
+            l: 0,
+            seed,
+            fringes: 1.0,
+            margin_px: None,
+            rho: validate::RHO,
+            face_inset_px: 0.0,
+            jpeg_quality: None,
+        },
+        pictures: Look::TwoPictures,
+        sizes: vec![6, 8],
+        realizations: 1,
+        keep: Some(dir.path().to_path_buf()),
+    };
+    let first = ensemble::run_ensemble(&case(1), &|| {}).unwrap();
+    let marker = dir.path().join("L8/r000/matched.json");
+    assert!(marker.is_file());
+    let again = ensemble::run_ensemble(&case(1), &|| {}).unwrap();
+    assert_eq!(
+        serde_json::to_value(&first.all).unwrap(),
+        serde_json::to_value(&again.all).unwrap()
+    );
+    let other = ensemble::run_ensemble(&case(2), &|| {});
+    assert!(matches!(other, Err(ValidationError::Kept { .. })));
+}
+
 /// `--picture auto` tries every model and keeps the one that finds the most disks: on one
 /// rendered packing (L = 12, 30 px per diameter) it takes the bright-field picture as
 /// bright-field and the same picture inverted (a light field: bright background, dark disks)
@@ -849,6 +886,64 @@ fn auto_picks_the_picture_model_that_finds_the_disks() {
             "{model:?}: {n} of {want} disks"
         );
     }
+}
+
+/// A dark-field photo's disks show by their bright rims (light their sides scatter past the
+/// analyser) whether loaded or not: on a rendering with rims as bright as Bellybutton's (a 3 px
+/// ring at 0.6 of full scale; L = 12, 30 px per diameter, ½ fringe), the polarized picture
+/// alone gives 111 of 116 disks, centres within 0.5 px RMS. That is short of the 98% the real
+/// photo reaches (0.985): fringe edges draw circles between disks there. With a 2 px ring at
+/// 0.25 it gave 81. (`auto` reads it as bright-field, as it reads Bellybutton's photo: the rims
+/// and the leak make every disk brighter than the gaps.)
+#[test]
+fn a_dark_field_picture_with_bright_rims_is_read_alone() {
+    use photonet::detect::{self, DetectSettings, PictureKind};
+    let look = Case {
+        px_per_d: 30.0,
+        size_ratio: 1.0,
+        l: 12,
+        seed: 3,
+        fringes: 0.5,
+        margin_px: None,
+        rho: validate::RHO,
+        face_inset_px: 0.0,
+        jpeg_quality: None,
+    };
+    let truth = validate::packing(1.0, 12, validate::RHO, 3).unwrap();
+    let cam = photonet_sim::render::camera::Camera {
+        rim_glow: 0.6,
+        rim_glow_px: 3.0,
+        ..validate::camera(&look, &truth).unwrap()
+    };
+    let r = photonet_sim::render::camera::render(&truth, &cam, 3);
+    let polar = validate::quantize(r.polar, r.width, r.height, cam.bits);
+    let settings = DetectSettings {
+        picture: PictureKind::Auto,
+        ..validate::settings(&look, None, None).detect
+    };
+    let found = detect::find(&polar, &polar, false, &settings).unwrap();
+    let disks = &found.detection.disks;
+    let p = &r.truth.particles;
+    let mut matched = 0;
+    let mut sq = 0.0;
+    for k in 0..p.len() {
+        let nearest = disks
+            .iter()
+            .map(|d| (d.circle.x - p.x[k]).hypot(d.circle.y - p.y[k]))
+            .fold(f64::INFINITY, f64::min);
+        if nearest < 0.25 * p.r[k] {
+            matched += 1;
+            sq += nearest * nearest;
+        }
+    }
+    let want = p.len() as f64;
+    assert!(
+        matched as f64 >= 0.95 * want && disks.len() as f64 <= 1.01 * want,
+        "{matched} of {want} disks matched, {} found",
+        disks.len()
+    );
+    let rms = (sq / matched as f64).sqrt();
+    assert!(rms < 0.5, "centre RMS {rms} px");
 }
 
 /// Without --radius the sizes are read off the picture: one class for a monodisperse packing,

@@ -91,6 +91,13 @@ pub struct RenderArgs {
     /// band at the rim, as a chamfered or roughly cut disk's side refracts the light away).
     #[arg(long, default_value_t = DEFAULT.face_inset_px)]
     pub face_inset_px: f64,
+    /// The polarized picture shows a ring this bright (fraction of full scale) just inside each
+    /// disk's rim, as a dark-field photo's bright rims (0: none).
+    #[arg(long, default_value_t = DEFAULT.rim_glow)]
+    pub rim_glow: f64,
+    /// Width of that ring, pixels.
+    #[arg(long, default_value_t = DEFAULT.rim_glow_px)]
+    pub rim_glow_px: f64,
     /// Seed of the noise; each frame mixes it with its path below the root.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -121,6 +128,8 @@ impl RenderArgs {
             margin: self.margin,
             parallax: self.parallax,
             face_inset_px: self.face_inset_px,
+            rim_glow: self.rim_glow,
+            rim_glow_px: self.rim_glow_px,
         };
         cam.check()?;
         Ok(cam)

@@ -66,7 +66,8 @@ pub struct ValidateArgs {
     pub margin_px: Option<f64>,
     /// Write each case's measured images, overlay, true and detected frames below this folder
     /// (one folder per case, such as px40_q1.4); with --ensemble, each packing's pictures,
-    /// optics.json and true, fitted and G² frames (px40_q1.4_fringes1.5/L24/r000/).
+    /// optics.json and true, fitted and G² frames (px40_q1.4_fringes1.5/L24/r000/), from which
+    /// a rerun of the same case takes every complete packing instead of reading it again.
     #[arg(long)]
     pub keep: Option<PathBuf>,
     /// Also write every figure to this JSON file.

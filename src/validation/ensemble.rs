@@ -235,6 +235,36 @@ struct Triple {
 }
 
 impl Triple {
+    /// The triple of a packing; its fourth frame puts each detected disk's fitted force on the
+    /// true disk it was `matched` to.
+    fn new(
+        l: usize,
+        truth: Frame,
+        fitted: Frame,
+        g2: Frame,
+        matched: Vec<Option<usize>>,
+    ) -> Triple {
+        let mut fitted_on_truth = truth.clone();
+        fitted_on_truth
+            .particles
+            .force
+            .iter_mut()
+            .for_each(|f| *f = 0.0);
+        for (d, k) in matched.iter().enumerate() {
+            if let Some(k) = *k {
+                fitted_on_truth.particles.force[k] = fitted.particles.force[d];
+            }
+        }
+        Triple {
+            l,
+            truth,
+            fitted,
+            g2,
+            fitted_on_truth,
+            matched,
+        }
+    }
+
     /// The frames without the true frame's corner disks and the detected disks on them.
     fn without_corners(&self) -> Triple {
         let corners = corners::corner_disks(&self.truth);
@@ -296,26 +326,67 @@ fn read_back(
             &g2.frame,
         )?;
     }
-    let mut fitted_on_truth = r.truth.clone();
-    fitted_on_truth
-        .particles
-        .force
-        .iter_mut()
-        .for_each(|f| *f = 0.0);
     let matched = match_disks(&r.truth, &analysed);
-    for (d, k) in matched.iter().enumerate() {
-        if let Some(k) = *k {
-            fitted_on_truth.particles.force[k] = analysed.frame.particles.force[d];
+    if let Some(dir) = keep {
+        // Written last: it marks the packing as complete for a resumed run.
+        let path = dir.join(MATCHED_FILE);
+        let json = serde_json::to_string(&matched).map_err(|e| write_failed(&path, e))?;
+        std::fs::write(&path, json + "\n").map_err(|e| write_failed(&path, e))?;
+    }
+    Ok(Triple::new(l, r.truth, analysed.frame, g2.frame, matched))
+}
+
+/// In a kept packing's folder, which true disk each detected disk was matched to; written last,
+/// so that a resumed run takes the packings holding it and reads the others back again.
+const MATCHED_FILE: &str = "matched.json";
+
+/// In a folder of kept packings, the case they belong to.
+const CASE_FILE: &str = "case.json";
+
+/// The packing kept in `dir` by an earlier run of the same case, when it is complete.
+fn kept_packing(dir: &Path, l: usize) -> Option<Result<Triple, ValidationError>> {
+    let path = dir.join(MATCHED_FILE);
+    let text = std::fs::read_to_string(&path).ok()?;
+    let read = || -> Result<Triple, ValidationError> {
+        let matched = serde_json::from_str(&text).map_err(|e| ValidationError::Kept {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        let truth = Frame::read(&dir.join("truth"))?;
+        let fitted = Frame::read(&dir.join("fitted"))?;
+        let g2 = Frame::read(&dir.join("g2"))?;
+        Ok(Triple::new(l, truth, fitted, g2, matched))
+    };
+    Some(read())
+}
+
+/// Checks that the packings kept in `keep` are of this case's look (resolution, fringes,
+/// packing, seeds, delivery; the sizes and realizations may differ), or records the look in a
+/// new folder.
+fn check_kept_case(keep: &Path, case: &EnsembleCase) -> Result<(), ValidationError> {
+    let path = keep.join(CASE_FILE);
+    let look = serde_json::json!({ "look": case.look, "pictures": case.pictures });
+    match std::fs::read_to_string(&path) {
+        Ok(text) => {
+            let same = serde_json::from_str::<serde_json::Value>(&text).is_ok_and(|v| v == look);
+            if same {
+                Ok(())
+            } else {
+                Err(ValidationError::Kept {
+                    path,
+                    message: format!(
+                        "the packings kept here are of another case; this one is {look} \
+                         (choose another --keep folder)"
+                    ),
+                })
+            }
+        }
+        Err(_) => {
+            std::fs::create_dir_all(keep).map_err(|e| write_failed(keep, e))?;
+            let json = serde_json::to_string_pretty(&look).map_err(|e| write_failed(&path, e))?;
+            std::fs::write(&path, json + "\n").map_err(|e| write_failed(&path, e))
         }
     }
-    Ok(Triple {
-        l,
-        truth: r.truth,
-        fitted: analysed.frame,
-        g2: g2.frame,
-        fitted_on_truth,
-        matched,
-    })
 }
 
 /// One packing's pictures, optics.json (as `photonet render` writes it), and its true, fitted
@@ -404,15 +475,22 @@ pub fn run_ensemble(
         .flat_map(|&l| (0..case.realizations).map(move |r| (l, r)))
         .collect();
     let look = &case.look;
+    if let Some(keep) = &case.keep {
+        check_kept_case(keep, case)?;
+    }
     let triples: Vec<Triple> = jobs
         .par_iter()
         .map(|&(l, r)| {
-            let seed = realization_seed(look.seed, l as u64, r as u64);
-            let truth = packing(look.size_ratio, l, look.rho, seed)?;
             let keep = case
                 .keep
                 .as_ref()
                 .map(|k| k.join(format!("L{l}")).join(format!("r{r:03}")));
+            if let Some(kept) = keep.as_deref().and_then(|dir| kept_packing(dir, l)) {
+                tick();
+                return kept;
+            }
+            let seed = realization_seed(look.seed, l as u64, r as u64);
+            let truth = packing(look.size_ratio, l, look.rho, seed)?;
             let t = read_back(truth, l, case, seed ^ 0x5eed, keep.as_deref());
             tick();
             t

@@ -58,6 +58,14 @@ pub enum ValidationError {
     /// The case gave nothing to measure.
     #[error("{0}")]
     Empty(&'static str),
+    /// A folder of kept packings belongs to another case, or a kept packing cannot be read.
+    #[error("{path}: {message}")]
+    Kept {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
 }
 
 /// One validation case.

@@ -50,6 +50,14 @@ pub struct Camera {
     /// edges).
     #[serde(default)]
     pub face_inset_px: f64,
+    /// Polarized image: a ring this bright (fraction of full scale) added just inside each
+    /// disk's rim, light its side scatters past the analyser (the bright rims of a dark-field
+    /// photo, which show every disk, loaded or not; 0: none).
+    #[serde(default)]
+    pub rim_glow: f64,
+    /// Width of the rim's ring, pixels.
+    #[serde(default)]
+    pub rim_glow_px: f64,
 }
 
 impl Default for Camera {
@@ -83,6 +91,8 @@ impl Camera {
         margin: 0.5,
         parallax: 0.0,
         face_inset_px: 0.0,
+        rim_glow: 0.0,
+        rim_glow_px: 2.0,
     };
 
     /// The optics with the fringe value per pixel (force per pixel, stresses in pixels), as
@@ -104,6 +114,7 @@ impl Camera {
         for (name, v) in [
             ("disk-level", self.disk_level),
             ("gap-level", self.gap_level),
+            ("rim-glow", self.rim_glow),
         ] {
             if !(0.0..=1.0).contains(&v) {
                 return Err(format!("{name} = {v}: must lie in [0, 1]"));
@@ -125,6 +136,7 @@ impl Camera {
             ("margin", self.margin),
             ("parallax", self.parallax),
             ("face-inset-px", self.face_inset_px),
+            ("rim-glow-px", self.rim_glow_px),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
                 return Err(format!("{name} = {v}: must be ≥ 0"));
@@ -371,6 +383,7 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
     let grid = DiskGrid::new(frame, reach);
     let optics = cam.optics;
     let r_min = optics.contact_blur_px / s;
+    let rim_glow = cam.rim_glow_px / s;
     let ss = optics.supersample;
     let weight = 1.0 / (ss * ss) as f64;
     let mut polar = vec![0f32; width * height];
@@ -391,9 +404,13 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
                         match inside {
                             Some(k) => {
                                 let p = &frame.particles;
-                                let stress = disks[k].stress([x - p.x[k], y - p.y[k]], r_min);
+                                let (dx, dy) = (x - p.x[k], y - p.y[k]);
+                                let stress = disks[k].stress([dx, dy], r_min);
                                 pol +=
                                     optics.level(optics.fringe_order(principal_difference(stress)));
+                                if p.r[k] - dx.hypot(dy) < rim_glow {
+                                    pol += cam.rim_glow;
+                                }
                             }
                             None => pol += optics.background,
                         }
