@@ -388,3 +388,50 @@ fn the_rim_loads_of_a_simulated_packing_add_up_to_each_disks_net_force() {
         );
     }
 }
+
+/// A rim glow adds its level to the polarized image within its width inside each disk's rim and
+/// nowhere else: on an unloaded disk of radius 18 px, 1 px inside the rim the image is the
+/// leak plus the glow, 4 px inside the leak alone, 1 px outside the background.
+#[test]
+fn a_rim_glow_brightens_a_ring_inside_each_rim() {
+    let mut particles = Particles::default();
+    particles.push(0, 1.0, 1.0, 0.45, 0.0);
+    let domain = Domain {
+        x0: 0.0,
+        y0: 0.0,
+        x1: 2.0,
+        y1: 2.0,
+    };
+    let frame = Frame {
+        meta: FrameMeta::new(Source::Sim, Units::Diameters, domain),
+        particles,
+        contacts: Contacts::default(),
+        walls: None,
+    };
+    let base = ideal(40.0, 50.0);
+    let cam = Camera {
+        optics: Optics {
+            light_leak: 0.1,
+            background: 0.02,
+            ..base.optics
+        },
+        rim_glow: 0.5,
+        rim_glow_px: 2.0,
+        ..base
+    };
+    let image = render(&frame, &cam, 1);
+    let (cx, cy, r) = (image.truth.particles.x[0], image.truth.particles.y[0], 18.0);
+    let at = |dx: f64| {
+        let (col, row) = ((cx + dx).floor() as usize, cy.floor() as usize);
+        image.polar[row * image.width + col] as f64
+    };
+    let leak = cam.optics.intensity * cam.optics.light_leak;
+    assert!(
+        (at(r - 1.0) - (at(r - 4.0) + 0.5)).abs() < 1e-6,
+        "{}",
+        at(r - 1.0)
+    );
+    assert!((at(r - 4.0) - at(0.0)).abs() < 1e-6);
+    assert!((at(r + 1.0) - 0.02).abs() < 1e-6, "{}", at(r + 1.0));
+    assert!(at(0.0) >= leak - 1e-6);
+}
