@@ -5,7 +5,7 @@
 #   [JOBS=N] scripts/validate-matrix.sh OUT_DIR [REALIZATIONS]
 # Each case writes OUT_DIR/px<P>_q<Q>_n<N>.log (the printed comparison, with a line of progress
 # per packing) and .json (every figure). JOBS cases run at once, each on one thread. Each packing
-# read back is kept below OUT_DIR/packings/ (pictures and frames, not committed), so an
+# read back is kept below OUT_DIR/packings/ (its frames are committed, its pictures not), so an
 # interrupted case resumes from its last complete packing.
 set -euo pipefail
 out=${1:?usage: [JOBS=N] scripts/validate-matrix.sh OUT_DIR [REALIZATIONS]}
