@@ -43,18 +43,11 @@ pub fn apparent_gap_px(circles: &[Circle], classes: &[RadiusRange], tol_px: f64)
     if circles.len() < MIN_GAP_DISKS || !max_gap.is_finite() {
         return 0.0;
     }
-    let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
     // A disk with no neighbour within reach counts as an infinite gap.
-    let mut nearest = vec![f64::INFINITY; circles.len()];
-    let reach = max_gap + tol_px;
-    for (i, j) in close_pairs(circles, 2.0 * max_r + reach, |i, j| {
-        circles[i].r + circles[j].r + reach
-    }) {
-        let (a, b) = (circles[i], circles[j]);
-        let g = (b.x - a.x).hypot(b.y - a.y) - a.r - b.r;
-        nearest[i] = nearest[i].min(g);
-        nearest[j] = nearest[j].min(g);
-    }
+    let mut nearest: Vec<f64> = nearest_neighbours(circles, max_gap + tol_px)
+        .iter()
+        .map(|n| n.map_or(f64::INFINITY, |(gap, _)| gap))
+        .collect();
     nearest.sort_unstable_by(f64::total_cmp);
     let m = super::median(&nearest);
     let peaked = m > 0.0 && m <= max_gap && super::robust_spread(&nearest) <= tol_px;
@@ -63,6 +56,25 @@ pub fn apparent_gap_px(circles: &[Circle], classes: &[RadiusRange], tol_px: f64)
     } else {
         0.0
     }
+}
+
+/// Each circle's nearest neighbour among those within `reach` of touching it, with their gap
+/// d − r_i − r_j, pixels.
+fn nearest_neighbours(circles: &[Circle], reach: f64) -> Vec<Option<(f64, usize)>> {
+    let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
+    let mut nearest: Vec<Option<(f64, usize)>> = vec![None; circles.len()];
+    for (i, j) in close_pairs(circles, 2.0 * max_r + reach, |i, j| {
+        circles[i].r + circles[j].r + reach
+    }) {
+        let (a, b) = (circles[i], circles[j]);
+        let gap = (b.x - a.x).hypot(b.y - a.y) - a.r - b.r;
+        for (k, other) in [(i, j), (j, i)] {
+            if nearest[k].map_or(true, |(best, _)| gap < best) {
+                nearest[k] = Some((gap, other));
+            }
+        }
+    }
+    nearest
 }
 
 /// Whether touching disks merge in the detection image, so that [`gap_darkness`] can tell a
@@ -74,20 +86,7 @@ pub fn apparent_gap_px(circles: &[Circle], classes: &[RadiusRange], tol_px: f64)
 pub fn faces_merge(image: &GreyImage, disks: &[Disk], gap_px: f64, tol_px: f64) -> bool {
     let levels = PictureLevels::measure(image, disks);
     let circles: Vec<Circle> = disks.iter().map(|d| d.circle).collect();
-    let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
-    let reach = gap_px + tol_px;
-    let mut nearest: Vec<Option<(f64, usize)>> = vec![None; circles.len()];
-    for (i, j) in close_pairs(&circles, 2.0 * max_r + reach, |i, j| {
-        circles[i].r + circles[j].r + reach
-    }) {
-        let (a, b) = (circles[i], circles[j]);
-        let g = (b.x - a.x).hypot(b.y - a.y) - a.r - b.r;
-        for (k, other) in [(i, j), (j, i)] {
-            if nearest[k].map_or(true, |(best, _)| g < best) {
-                nearest[k] = Some((g, other));
-            }
-        }
-    }
+    let nearest = nearest_neighbours(&circles, gap_px + tol_px);
     let mut darkness: Vec<f64> = nearest
         .iter()
         .enumerate()
