@@ -244,22 +244,27 @@ fn rotating_the_loads_with_the_disk_rotates_the_stress_difference() {
     }
 }
 
-#[test]
-fn disks_appear_with_the_right_radius_at_the_right_pixel() {
+/// One disk of radius 0.45 at (x, y) carrying `force`, without contacts, in a 2 × 2 box.
+fn one_disk(x: f64, y: f64, force: f64) -> Frame {
     let mut particles = Particles::default();
-    particles.push(0, 1.3, 0.7, 0.45, 1.0);
+    particles.push(0, x, y, 0.45, force);
     let domain = Domain {
         x0: 0.0,
         y0: 0.0,
         x1: 2.0,
         y1: 2.0,
     };
-    let frame = Frame {
+    Frame {
         meta: FrameMeta::new(Source::Sim, Units::Diameters, domain),
         particles,
         contacts: Contacts::default(),
         walls: None,
-    };
+    }
+}
+
+#[test]
+fn disks_appear_with_the_right_radius_at_the_right_pixel() {
+    let frame = one_disk(1.3, 0.7, 1.0);
     let ideal = ideal(40.0, 50.0);
     let cam = Camera {
         optics: Optics {
@@ -394,20 +399,7 @@ fn the_rim_loads_of_a_simulated_packing_add_up_to_each_disks_net_force() {
 /// leak plus the glow, 4 px inside the leak alone, 1 px outside the background.
 #[test]
 fn a_rim_glow_brightens_a_ring_inside_each_rim() {
-    let mut particles = Particles::default();
-    particles.push(0, 1.0, 1.0, 0.45, 0.0);
-    let domain = Domain {
-        x0: 0.0,
-        y0: 0.0,
-        x1: 2.0,
-        y1: 2.0,
-    };
-    let frame = Frame {
-        meta: FrameMeta::new(Source::Sim, Units::Diameters, domain),
-        particles,
-        contacts: Contacts::default(),
-        walls: None,
-    };
+    let frame = one_disk(1.0, 1.0, 0.0);
     let base = ideal(40.0, 50.0);
     let cam = Camera {
         optics: Optics {
