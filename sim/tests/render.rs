@@ -4,8 +4,9 @@ use photonet_sim::frame::{
     Column, Contacts, Domain, Frame, FrameMeta, Particles, Source, Units, Wall, WallContacts,
 };
 use photonet_sim::render::camera::{render, Camera};
-use photonet_sim::render::optics::Optics;
+use photonet_sim::render::optics::{Optics, Polariscope};
 use photonet_sim::render::stress::{principal_difference, DiskLoads, Load};
+use photonet_sim::render::white_light::WhiteLight;
 use rand::{Rng, SeedableRng};
 use std::f64::consts::PI;
 
@@ -426,4 +427,90 @@ fn a_rim_glow_brightens_a_ring_inside_each_rim() {
     assert!((at(r - 4.0) - at(0.0)).abs() < 1e-6);
     assert!((at(r + 1.0) - 0.02).abs() < 1e-6, "{}", at(r + 1.0));
     assert!(at(0.0) >= leak - 1e-6);
+}
+
+/// Along the loaded diameter of a Brazilian disk in white light each channel shows its band's
+/// mean of the fringes, the outline darkens the rim, and the grey pictures stay as they were.
+#[test]
+fn a_white_light_photograph_shows_each_channels_fringes_and_leaves_the_grey_pictures_alone() {
+    let (d, f, f_sigma) = (1.0, 60.0, 20.0);
+    let ideal = ideal(201.0, f_sigma);
+    let w = WhiteLight::DEFAULT;
+    let cam = Camera {
+        optics: Optics {
+            polariscope: Polariscope::BrightField,
+            background: 0.9,
+            ..ideal.optics
+        },
+        white_light: Some(w),
+        // 10 px each side: 221 columns, the centre of column 110 on the loaded diameter.
+        margin: 10.0 / 201.0,
+        ..ideal
+    };
+    let image = render(&brazilian(d, f), &cam, 1);
+    let [red, green, blue] = image.white.as_ref().expect("a white-light photograph");
+    let (width, col) = (image.width, image.width / 2);
+    let y_of = |row: usize| d / 2.0 + cam.margin - (row as f64 + 0.5) / cam.px_per_d;
+    let mut worst: f64 = 0.0;
+    for row in 0..image.height {
+        let y = y_of(row);
+        if y.abs() > 0.4 * d {
+            continue;
+        }
+        let n = 8.0 * f / (PI * d) * d * d / (d * d - 4.0 * y * y) / f_sigma;
+        let expected = w.disk(&cam.optics, n, false);
+        for (c, plane) in [red, green, blue].iter().enumerate() {
+            worst = worst.max((plane[row * width + col] as f64 - expected[c]).abs());
+        }
+    }
+    assert!(worst < 1e-5, "largest deviation {worst}");
+    // Across the unloaded diameter's end, 1 px inside the rim, the outline passes 80%; a pixel
+    // past the rim shows the lamp through the polarizers.
+    let row = image.height / 2;
+    let rim_col = (cam.margin * cam.px_per_d + 1.0) as usize;
+    let inner_col = rim_col + 4;
+    let (at_rim, inside) = (green[row * width + rim_col], green[row * width + inner_col]);
+    let n_rim = principal_difference(
+        DiskLoads {
+            radius: 0.5,
+            loads: vec![
+                Load {
+                    angle: PI / 2.0,
+                    force: [0.0, -f],
+                },
+                Load {
+                    angle: -PI / 2.0,
+                    force: [0.0, f],
+                },
+            ],
+        }
+        .stress(
+            [
+                (rim_col as f64 + 0.5) / cam.px_per_d - cam.margin - 0.5,
+                0.0,
+            ],
+            0.0,
+        ),
+    ) / f_sigma;
+    let expected_rim = w.disk(&cam.optics, n_rim, true)[1];
+    assert!(
+        (at_rim as f64 - expected_rim).abs() < 1e-5,
+        "{at_rim} {expected_rim} {inside}"
+    );
+    assert!((red[row * width + 2] as f64 - w.illuminant[0] * 0.9).abs() < 1e-6);
+    // The grey pictures of a noisy camera do not change with the white light.
+    let noisy = Camera {
+        white_light: None,
+        ..Camera::DEFAULT
+    };
+    let with = Camera {
+        white_light: Some(w),
+        ..noisy
+    };
+    let (a, b) = (
+        render(&brazilian(d, f), &noisy, 7),
+        render(&brazilian(d, f), &with, 7),
+    );
+    assert!(a.white.is_none());
+    assert_eq!((a.polar, a.bright), (b.polar, b.bright));
 }

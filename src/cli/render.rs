@@ -11,11 +11,13 @@ use photonet_sim::frame::Frame;
 use photonet_sim::memory;
 use photonet_sim::render::camera::{self, Camera, Rendered};
 use photonet_sim::render::optics::Optics;
+use photonet_sim::render::white_light::WhiteLight;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// The renderer's defaults, which the flags show.
 const DEFAULT: Camera = Camera::DEFAULT;
+const WHITE: WhiteLight = WhiteLight::DEFAULT;
 
 /// Arguments of `photonet render`.
 #[derive(Debug, Args)]
@@ -24,9 +26,9 @@ pub struct RenderArgs {
     /// folder structure under --out).
     #[arg(required = true, value_name = "FRAMES")]
     pub frames: Vec<PathBuf>,
-    /// Output root: one folder per frame with polar.png, bright.png, network.png (the contact
-    /// forces drawn on the same pixels), truth/, render.json and optics.json (the optics in
-    /// pixel units, for `photonet detect --optics`).
+    /// Output root: one folder per frame with polar.png, bright.png (color.png, white.png when
+    /// asked for), network.png (the contact forces drawn on the same pixels), truth/,
+    /// render.json and optics.json (the optics in pixel units, for `photonet detect --optics`).
     #[arg(long, default_value = "rendered")]
     pub out: PathBuf,
     /// Pixels per frame length unit (per mean diameter for simulator frames).
@@ -98,6 +100,26 @@ pub struct RenderArgs {
     /// Width of that ring, pixels.
     #[arg(long, default_value_t = DEFAULT.rim_glow_px)]
     pub rim_glow_px: f64,
+    /// Also write white.png: a colour camera's photograph of the polariscope in white light,
+    /// each channel's fringes at its own wavelengths, disks tinted and outlined. With
+    /// `--polariscope bright-field --background 0.95` it looks like a light-field colour
+    /// polariscope's photo.
+    #[arg(long)]
+    pub white_light: bool,
+    /// White light: the lamp's level per channel, R,G,B (fraction of full scale).
+    #[arg(long, value_delimiter = ',', num_args = 3, requires = "white_light",
+          default_values_t = WHITE.illuminant)]
+    pub illuminant: Vec<f64>,
+    /// White light: the disk material's transmission per channel, R,G,B.
+    #[arg(long, value_delimiter = ',', num_args = 3, requires = "white_light",
+          default_values_t = WHITE.tint)]
+    pub tint: Vec<f64>,
+    /// White light: width of each disk's darker outline inside its rim, pixels.
+    #[arg(long, requires = "white_light", default_value_t = WHITE.outline_px)]
+    pub outline_px: f64,
+    /// White light: the fraction of the disk's light its outline passes.
+    #[arg(long, requires = "white_light", default_value_t = WHITE.outline_level)]
+    pub outline_level: f64,
     /// Seed of the noise; each frame mixes it with its path below the root.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -130,10 +152,21 @@ impl RenderArgs {
             face_inset_px: self.face_inset_px,
             rim_glow: self.rim_glow,
             rim_glow_px: self.rim_glow_px,
+            white_light: self.white_light.then(|| WhiteLight {
+                illuminant: three(&self.illuminant),
+                tint: three(&self.tint),
+                outline_px: self.outline_px,
+                outline_level: self.outline_level,
+            }),
         };
         cam.check()?;
         Ok(cam)
     }
+}
+
+/// The three values clap has checked a list holds.
+fn three(values: &[f64]) -> [f64; 3] {
+    std::array::from_fn(|c| values[c])
 }
 
 /// A stable 64-bit hash of a path (FNV-1a; written out because the standard library's hasher
@@ -174,13 +207,11 @@ fn save_grey(path: &Path, values: &[f32], w: usize, h: usize, bits: u8) -> anyho
     result.with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Writes the RGB image: red bright-field, green photoelastic.
-fn save_color(path: &Path, r: &Rendered, bits: u8) -> anyhow::Result<()> {
-    let (red, green) = (quantise(&r.bright, bits), quantise(&r.polar, bits));
-    let data: Vec<u16> = red
-        .iter()
-        .zip(&green)
-        .flat_map(|(&a, &b)| [a, b, 0])
+/// Writes an RGB image of three planes.
+fn save_rgb(path: &Path, planes: [&[f32]; 3], r: &Rendered, bits: u8) -> anyhow::Result<()> {
+    let [red, green, blue] = planes.map(|p| quantise(p, bits));
+    let data: Vec<u16> = (0..red.len())
+        .flat_map(|k| [red[k], green[k], blue[k]])
         .collect();
     let (w, h) = (r.width as u32, r.height as u32);
     let result = if bits == 8 {
@@ -222,7 +253,13 @@ pub fn render_one(
         cam.bits,
     )?;
     if cam.color {
-        save_color(&tmp.path().join("color.png"), &image, cam.bits)?;
+        let empty = vec![0.0; image.polar.len()];
+        let planes = [&image.bright[..], &image.polar[..], &empty[..]];
+        save_rgb(&tmp.path().join("color.png"), planes, &image, cam.bits)?;
+    }
+    if let Some([red, green, blue]) = &image.white {
+        let planes = [&red[..], &green[..], &blue[..]];
+        save_rgb(&tmp.path().join("white.png"), planes, &image, cam.bits)?;
     }
     image.truth.write(&tmp.path().join("truth"))?;
     crate::plot::draw_network(

@@ -2,6 +2,7 @@
 
 use super::optics::{gaussian_weights, Optics, Polariscope};
 use super::stress::{principal_difference, DiskLoads, Load};
+use super::white_light::WhiteLight;
 use crate::frame::{Column, Domain, Frame, Units, Wall};
 use crate::params::InvalidSetting;
 use rand::SeedableRng;
@@ -58,6 +59,10 @@ pub struct Camera {
     /// Width of the rim's ring, pixels.
     #[serde(default)]
     pub rim_glow_px: f64,
+    /// Also a colour photograph of the polariscope in white light, with these colours (`None`:
+    /// none).
+    #[serde(default)]
+    pub white_light: Option<WhiteLight>,
 }
 
 impl Default for Camera {
@@ -93,6 +98,7 @@ impl Camera {
         face_inset_px: 0.0,
         rim_glow: 0.0,
         rim_glow_px: 2.0,
+        white_light: None,
     };
 
     /// The optics with the fringe value per pixel (force per pixel, stresses in pixels), as
@@ -142,6 +148,9 @@ impl Camera {
                 return Err(format!("{name} = {v}: must be ≥ 0"));
             }
         }
+        if let Some(w) = &self.white_light {
+            w.check()?;
+        }
         if self.face_inset_px >= 0.25 * self.px_per_d {
             return Err(format!(
                 "face-inset-px = {}: must be under a quarter of px-per-d ({})",
@@ -171,6 +180,8 @@ pub struct Rendered {
     pub polar: Vec<f32>,
     /// The bright-field image of the same packing.
     pub bright: Vec<f32>,
+    /// With [`Camera::white_light`], the white-light photograph's red, green and blue planes.
+    pub white: Option<[Vec<f32>; 3]>,
     /// The frame in pixel coordinates (x right, y down).
     pub truth: Frame,
 }
@@ -354,10 +365,16 @@ impl DiskGrid {
 
 /// Bytes a rendering of `domain` allocates: about 24 per pixel (the polarized and bright-field
 /// images as f32, their quantised copies, the colour image and the encoder's buffers; 12
-/// measured at 16 Mpx without colour).
+/// measured at 16 Mpx without colour), and 24 more for a white-light photograph's three planes
+/// and their copies.
 pub fn memory_bytes(domain: &Domain, cam: &Camera) -> f64 {
     let side = |len: f64| (len + 2.0 * cam.margin) * cam.px_per_d + 1.0;
-    24.0 * side(domain.width()) * side(domain.height())
+    let per_pixel = if cam.white_light.is_some() {
+        48.0
+    } else {
+        24.0
+    };
+    per_pixel * side(domain.width()) * side(domain.height())
 }
 
 /// The image's extent in frame coordinates: (x_min, y_max, width px, height px).
@@ -386,15 +403,26 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
     let rim_glow = cam.rim_glow_px / s;
     let ss = optics.supersample;
     let weight = 1.0 / (ss * ss) as f64;
+    let outline = cam.white_light.map_or(0.0, |w| w.outline_px / s);
     let mut polar = vec![0f32; width * height];
     let mut bright = vec![0f32; width * height];
+    // The white light's planes interleaved per pixel while drawn (one placeholder value per
+    // row without it).
+    let white_row_len = if cam.white_light.is_some() {
+        3 * width
+    } else {
+        1
+    };
+    let mut white = vec![0f32; white_row_len * height];
     polar
         .par_chunks_mut(width)
         .zip(bright.par_chunks_mut(width))
+        .zip(white.par_chunks_mut(white_row_len))
         .enumerate()
-        .for_each(|(row, (polar_row, bright_row))| {
+        .for_each(|(row, ((polar_row, bright_row), white_row))| {
             for col in 0..width {
                 let (mut pol, mut bri) = (0.0, 0.0);
+                let mut colour = [0.0; 3];
                 for a in 0..ss {
                     for b in 0..ss {
                         let px = col as f64 + (b as f64 + 0.5) / ss as f64;
@@ -406,13 +434,24 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
                                 let p = &frame.particles;
                                 let (dx, dy) = (x - p.x[k], y - p.y[k]);
                                 let stress = disks[k].stress([dx, dy], r_min);
-                                pol +=
-                                    optics.level(optics.fringe_order(principal_difference(stress)));
-                                if p.r[k] - dx.hypot(dy) < rim_glow {
+                                let order = optics.fringe_order(principal_difference(stress));
+                                pol += optics.level(order);
+                                let from_rim = p.r[k] - dx.hypot(dy);
+                                if from_rim < rim_glow {
                                     pol += cam.rim_glow;
                                 }
+                                if let Some(w) = &cam.white_light {
+                                    let c = w.disk(&optics, order, from_rim < outline);
+                                    (0..3).for_each(|i| colour[i] += c[i]);
+                                }
                             }
-                            None => pol += optics.background,
+                            None => {
+                                pol += optics.background;
+                                if let Some(w) = &cam.white_light {
+                                    let c = w.background(&optics);
+                                    (0..3).for_each(|i| colour[i] += c[i]);
+                                }
+                            }
                         }
                         let lit = if cam.parallax > 0.0 || cam.face_inset_px > 0.0 {
                             let edge = if cam.parallax > 0.0 {
@@ -433,27 +472,45 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
                         * ((col as f64 / width as f64 + row as f64 / height as f64) * 0.5 - 0.5);
                 polar_row[col] = (pol * weight * light) as f32;
                 bright_row[col] = (bri * weight * light) as f32;
+                if cam.white_light.is_some() {
+                    for (i, v) in colour.iter().enumerate() {
+                        white_row[3 * col + i] = (v * weight * light) as f32;
+                    }
+                }
             }
         });
-    for (k, image) in [&mut polar, &mut bright].into_iter().enumerate() {
+    let mut white = cam.white_light.map(|_| {
+        std::array::from_fn::<_, 3, _>(|i| white.iter().skip(i).step_by(3).copied().collect())
+    });
+    let planes = [&mut polar, &mut bright]
+        .into_iter()
+        .chain(white.iter_mut().flat_map(|w| w.iter_mut()));
+    for (k, image) in planes.enumerate() {
         if optics.blur_px > 0.0 {
             blur(image, width, height, optics.blur_px);
         }
-        add_noise(
-            image,
-            width,
-            cam,
-            seed.wrapping_mul(2).wrapping_add(k as u64),
-        );
+        // Polarized and bright field draw from seeds 2 seed and 2 seed + 1, the white light's
+        // planes from streams of their own.
+        let plane_seed = if k < 2 {
+            seed.wrapping_mul(2).wrapping_add(k as u64)
+        } else {
+            (seed ^ WHITE_LIGHT_SEEDS).wrapping_add(k as u64)
+        };
+        add_noise(image, width, cam, plane_seed);
     }
     Rendered {
         width,
         height,
         polar,
         bright,
+        white,
         truth: truth(frame, x_min, y_max, s),
     }
 }
+
+/// Mixed into the seed of the white light's noise, so that its planes draw apart from the grey
+/// pictures of this seed and of any other.
+const WHITE_LIGHT_SEEDS: u64 = 0x9e37_79b9_7f4a_7c15;
 
 /// The frame in pixel coordinates: x_px = (x − x_min)s, y_px = (y_max − y)s, r_px = r s. The y
 /// flip reverses the tangential forces' sign and swaps the names of the walls at y0 and y1 (the

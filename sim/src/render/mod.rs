@@ -1,6 +1,6 @@
 //! Synthetic photoelastic images of a frame: the [`stress`] in every disk from its contact
 //! forces, the circular polariscope's intensity ([`optics`]), and a [`camera`] model (scale,
-//! supersampling, blur, lighting, noise, bit depth).
+//! supersampling, blur, lighting, noise, bit depth), and a colour camera's view in [`white_light`].
 //!
 //! A diametral pair of forces F on a disk of diameter D gives the fringe order N = 8F/(π D f_σ)
 //! at its centre (f_σ in the frame's force per length).
@@ -14,3 +14,4 @@
 pub mod camera;
 pub mod optics;
 pub mod stress;
+pub mod white_light;

@@ -90,6 +90,25 @@ impl Optics {
         self.light_leak + self.intensity * self.phase(order)
     }
 
+    /// The intensity averaged uniformly over the fringe orders N₁ … N₂ that one colour channel
+    /// sees (N ∝ 1/λ, so uniformly over its band of wavenumbers): I_leak + I₀ ⟨φ⟩ with the
+    /// dark field's ⟨sin²(π N)⟩ = ½ [1 − cos(π (N₁ + N₂)) sinc(π (N₂ − N₁))], sinc x = sin x / x,
+    /// which is sin²(π N) for a narrow band and fades to ½ as the band spans a fringe.
+    pub fn band_level(&self, [n1, n2]: [f64; 2]) -> f64 {
+        let half_width = 0.5 * PI * (n2 - n1);
+        let sinc = if half_width.abs() < 1e-8 {
+            1.0
+        } else {
+            (2.0 * half_width).sin() / (2.0 * half_width)
+        };
+        let dark = 0.5 * (1.0 - (PI * (n1 + n2)).cos() * sinc);
+        let phase = match self.polariscope {
+            Polariscope::DarkField => dark,
+            Polariscope::BrightField => 1.0 - dark,
+        };
+        self.light_leak + self.intensity * phase
+    }
+
     /// The level I(N) and its slope dI/dN = ± I₀ π sin(2π N) (+ in a dark field, per fringe),
     /// from one sin_cos (the force fit's hot path).
     pub fn level_and_slope(&self, order: f64) -> (f64, f64) {
@@ -190,5 +209,31 @@ mod tests {
         assert_eq!(dark.level(0.0), 0.05, "unloaded disks leak only");
         assert_eq!(gaussian_weights(0.0), vec![1.0]);
         assert_eq!(gaussian_weights(0.7).len(), 2 * 3 + 1);
+    }
+
+    #[test]
+    fn a_band_averages_the_fringes_it_spans() {
+        for o in [
+            optics(Polariscope::DarkField),
+            optics(Polariscope::BrightField),
+        ] {
+            for n in [0.0, 0.3, 1.7] {
+                // A narrow band sees one order.
+                assert!((o.band_level([n, n]) - o.level(n)).abs() < 1e-12, "{n}");
+                // The closed form is the mean over the band, here by the midpoint rule.
+                let band = [n, n + 0.4];
+                let steps = 20_000;
+                let mean = (0..steps)
+                    .map(|k| o.level(band[0] + (k as f64 + 0.5) / steps as f64 * 0.4))
+                    .sum::<f64>()
+                    / steps as f64;
+                assert!((o.band_level(band) - mean).abs() < 1e-8, "{n}");
+            }
+            // A band one fringe wide shows the mean of φ, ½, wherever it lies.
+            let grey = 0.05 + 0.8 * 0.5;
+            for n in [0.0, 0.37, 4.2] {
+                assert!((o.band_level([n, n + 1.0]) - grey).abs() < 1e-12, "{n}");
+            }
+        }
     }
 }
