@@ -83,6 +83,10 @@ pub fn assemble(found: &Found, forces: &Forces, describe: Map<String, Value>) ->
     meta.extra = describe;
     meta.extra
         .insert("area_fraction".into(), json!(area / found.domain.area()));
+    meta.extra
+        .insert("g2_margin_px".into(), json!(forces.margin_px));
+    meta.extra
+        .insert("rim_band_px".into(), json!(forces.rim_band_px));
     if let Some(optics) = &forces.optics {
         meta.extra.insert("fit_optics".into(), json!(optics));
     }

@@ -293,6 +293,32 @@ fn render_writes_images_truth_and_settings_reproducibly() {
     let png = std::fs::read(c.join("L10/r000/rho0.850/color.png")).unwrap();
     // IHDR: bit depth at byte 24, colour type 2 (RGB) at byte 25.
     assert_eq!((png[24], png[25]), (16, 2));
+    // A white-light photograph of a light-field polariscope: near-white between the disks,
+    // tinted (red weakest) at the centre of the least loaded one.
+    let w = tmp.path().join("w");
+    let light_field = [
+        "--white-light",
+        "--polariscope",
+        "bright-field",
+        "--background",
+        "0.95",
+        "--lighting-gradient",
+        "0",
+    ];
+    assert!(render(&w, &light_field).status.success());
+    let white = image::open(w.join("L10/r000/rho0.850/white.png"))
+        .unwrap()
+        .to_rgb8();
+    let corner = white.get_pixel(1, 1).0;
+    assert!(corner.iter().all(|&v| v > 200), "{corner:?}");
+    let p = photonet::frame::Frame::read(&w.join("L10/r000/rho0.850/truth"))
+        .unwrap()
+        .particles;
+    let k = (0..p.len())
+        .min_by(|&a, &b| p.force[a].total_cmp(&p.force[b]))
+        .unwrap();
+    let [r, g, _] = white.get_pixel(p.x[k] as u32, p.y[k] as u32).0;
+    assert!(r < g && g < 200, "inside a disk: {r} {g}");
     let truth = photonet::frame::Frame::read(&frame.join("truth")).unwrap();
     assert_eq!(truth.meta.units, photonet::frame::Units::Pixels);
     let settings: serde_json::Value =

@@ -2,7 +2,7 @@
 
 use crate::util;
 use photonet::frame::Column;
-use photonet::validation::{self as validate, Case, Metrics, Targets};
+use photonet::validation::{self as validate, Case, Metrics, Pictures, Targets};
 use std::path::Path;
 
 fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
@@ -16,6 +16,7 @@ fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
         rho: validate::RHO,
         face_inset_px: 0.0,
         jpeg_quality: None,
+        pictures: Pictures::TwoPictures,
     };
     validate::run_case(&c, None).unwrap()
 }
@@ -88,8 +89,36 @@ fn every_target_holds_on_jpeg_pictures_of_disks_whose_faces_show_inset() {
         rho: validate::RHO,
         face_inset_px: 1.0,
         jpeg_quality: Some(75),
+        pictures: Pictures::TwoPictures,
     };
     assert_geometry(&validate::run_case(&c, None).unwrap(), 0.15);
+}
+
+/// A light-field colour photograph in white light (tinted disks with dark outlines on a bright
+/// background, each channel's fringes at its own wavelengths; 8 bits), read as a user reads a
+/// real one: the disks by `--picture auto` on its grey levels, the forces off its green channel
+/// with optics measured on the photograph and the material's fringe value. Unloaded disks among
+/// fringed ones fall below the local mean there (found through the light field's second mask),
+/// the outline's G² is left out by the rim band, and the grey levels show the fringes (no gap
+/// test). At 1.5 fringes G² alone ranks the forces at 0.87–0.94, the fitted forces at 0.99.
+#[test]
+fn every_target_holds_on_a_white_light_photograph_of_a_light_field_polariscope() {
+    let c = Case {
+        px_per_d: 40.0,
+        size_ratio: 1.0,
+        l: 14,
+        seed: 2,
+        fringes: 0.5,
+        margin_px: None,
+        rho: validate::RHO,
+        face_inset_px: 0.0,
+        jpeg_quality: None,
+        pictures: Pictures::WhiteLight,
+    };
+    let m = validate::run_case(&c, None).unwrap();
+    assert_geometry(&m, 0.15);
+    assert!(m.spearman >= Targets::SPEARMAN, "{m:?}");
+    assert!(m.spearman_fitted >= Targets::SPEARMAN, "{m:?}");
 }
 
 #[test]
@@ -431,7 +460,7 @@ fn the_packing_region_edge_flags_calibration_and_contact_rules_do_what_they_say(
         &std::fs::read_to_string(calibrated.join("polar/frame.json")).unwrap(),
     )
     .unwrap();
-    assert_eq!(meta["detection"]["margin_px"].as_f64(), Some(made));
+    assert_eq!(meta["g2_margin_px"].as_f64(), Some(made));
     for (flag, value, message) in [
         (
             "--margin-px",
@@ -725,8 +754,8 @@ fn each_bad_picture_is_reported_and_the_rest_of_the_batch_is_processed() {
 /// 0.05, D_f 0.03) need 40 px/d and larger ensembles: `photonet validate --ensemble`.
 #[test]
 fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb() {
-    use photonet::validation::ensemble::{self, EnsembleCase, Look};
-    let run = |size_ratio: f64, pictures: Look| {
+    use photonet::validation::ensemble::{self, EnsembleCase};
+    let run = |size_ratio: f64, pictures: Pictures| {
         let look = Case {
             px_per_d: 30.0,
             size_ratio,
@@ -737,10 +766,10 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
             rho: validate::RHO,
             face_inset_px: 0.0,
             jpeg_quality: None,
+            pictures,
         };
         let case = EnsembleCase {
             look,
-            pictures,
             sizes: vec![6, 8],
             realizations: 2,
             keep: None,
@@ -748,8 +777,8 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
         ensemble::run_ensemble(&case, &|| {}).unwrap()
     };
     for (q, m) in [
-        (1.0, run(1.0, Look::TwoPictures)),
-        (1.4, run(1.4, Look::Rgb)),
+        (1.0, run(1.0, Pictures::TwoPictures)),
+        (1.4, run(1.4, Pictures::Rgb)),
     ] {
         assert_eq!(m.found_disks, m.true_disks, "q = {q}");
         // Each size lists one spanning-threshold shift per realization, and the fitted forces
@@ -797,7 +826,7 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
             m.all.g2.f_p
         );
         if q > 1.0 {
-            let grey = run(1.4, Look::TwoPictures);
+            let grey = run(1.4, Pictures::TwoPictures);
             assert_eq!(
                 grey.all.fitted.s_max, m.all.fitted.s_max,
                 "RGB and grey pictures agree"
@@ -812,7 +841,7 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
 /// case is refused.
 #[test]
 fn an_ensemble_resumes_from_its_kept_packings_and_only_its_own() {
-    use photonet::validation::ensemble::{self, EnsembleCase, Look};
+    use photonet::validation::ensemble::{self, EnsembleCase};
     use photonet::validation::ValidationError;
     let dir = util::tempdir();
     let case = |seed: u64| EnsembleCase {
@@ -826,8 +855,8 @@ fn an_ensemble_resumes_from_its_kept_packings_and_only_its_own() {
             rho: validate::RHO,
             face_inset_px: 0.0,
             jpeg_quality: None,
+            pictures: Pictures::TwoPictures,
         },
-        pictures: Look::TwoPictures,
         sizes: vec![6, 8],
         realizations: 1,
         keep: Some(dir.path().to_path_buf()),
@@ -863,6 +892,7 @@ fn auto_picks_the_picture_model_that_finds_the_disks() {
         rho: validate::RHO,
         face_inset_px: 0.0,
         jpeg_quality: None,
+        pictures: Pictures::TwoPictures,
     };
     let truth = validate::packing(1.0, 12, validate::RHO, 3).unwrap();
     let cam = validate::camera(&look, &truth).unwrap();
@@ -908,6 +938,7 @@ fn a_dark_field_picture_with_bright_rims_is_read_alone() {
         rho: validate::RHO,
         face_inset_px: 0.0,
         jpeg_quality: None,
+        pictures: Pictures::TwoPictures,
     };
     let truth = validate::packing(1.0, 12, validate::RHO, 3).unwrap();
     let cam = photonet_sim::render::camera::Camera {
@@ -962,6 +993,7 @@ fn the_disks_sizes_are_estimated_when_none_are_given() {
             rho: validate::RHO,
             face_inset_px: 0.0,
             jpeg_quality: None,
+            pictures: Pictures::TwoPictures,
         };
         let truth = validate::packing(size_ratio, 12, validate::RHO, seed).unwrap();
         let cam = validate::camera(&look, &truth).unwrap();

@@ -308,6 +308,10 @@ fn numbers_out_of_range_are_errors_not_panics() {
             "size-ratio = 7: must be",
         ),
         (
+            vec!["render", "wide", "--white-light", "--tint", "1.5,0.5,0.5"],
+            "tint = [1.5, 0.5, 0.5]: each must lie in [0, 1]",
+        ),
+        (
             vec!["render", "wide", "--px-per-d", "1000", "--out", "r"],
             "needs about",
         ),

@@ -11,7 +11,7 @@
 use crate::bench::time_min;
 use crate::picture;
 use crate::pipeline::analyse;
-use crate::validation::{self as validate, Case};
+use crate::validation::{self as validate, Case, Pictures};
 use anyhow::Context;
 use clap::Args;
 use rayon::prelude::*;
@@ -55,13 +55,18 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             rho: validate::RHO,
             face_inset_px: 0.0,
             jpeg_quality: None,
+            pictures: Pictures::TwoPictures,
         };
         let trial = validate::render_and_analyse(&frame, &case, 1, None)?;
         let settings = validate::settings(&case, None, None);
         let (seconds, found) = time_min(args.repeat, || {
-            analyse(&trial.bright, &trial.polar, true, &settings, |_| {
-                Default::default()
-            })
+            analyse(
+                &trial.pictures.bright,
+                &trial.pictures.polar,
+                true,
+                &settings,
+                |_| Default::default(),
+            )
         });
         let found = found?;
         let batch = 4;
@@ -69,9 +74,13 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
         let all: Vec<_> = (0..batch)
             .into_par_iter()
             .map(|_| {
-                analyse(&trial.bright, &trial.polar, true, &settings, |_| {
-                    Default::default()
-                })
+                analyse(
+                    &trial.pictures.bright,
+                    &trial.pictures.polar,
+                    true,
+                    &settings,
+                    |_| Default::default(),
+                )
             })
             .collect();
         let per_image = start.elapsed().as_secs_f64() / batch as f64;
@@ -90,9 +99,13 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             let cam = validate::camera(&case, &frame)?;
             let settings = validate::settings(&case, None, Some(cam.pixel_optics()));
             let start = Instant::now();
-            let fitted = analyse(&trial.bright, &trial.polar, true, &settings, |_| {
-                Default::default()
-            })?;
+            let fitted = analyse(
+                &trial.pictures.bright,
+                &trial.pictures.polar,
+                true,
+                &settings,
+                |_| Default::default(),
+            )?;
             format!(
                 "; with the contact forces of {} disks fitted: {:.2} s",
                 fitted.forces.fits.iter().flatten().flatten().count(),
@@ -105,9 +118,9 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             "detect: {:.1} Mpx ({} x {} px, {:.0} px/d), {} of {disks} disks found, {} contacts: \
              {seconds:.3} s per picture on {} threads; batch of {batch}: {per_image:.3} s per \
              picture; decoding one PNG: {read_seconds:.3} s{fitting}",
-            (trial.bright.width * trial.bright.height) as f64 / 1e6,
-            trial.bright.width,
-            trial.bright.height,
+            (trial.pictures.bright.width * trial.pictures.bright.height) as f64 / 1e6,
+            trial.pictures.bright.width,
+            trial.pictures.bright.height,
             case.px_per_d,
             found.found.detection.disks.len(),
             found.found.contacts.len(),

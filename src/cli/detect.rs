@@ -295,6 +295,7 @@ impl DetectArgs {
             },
             stress: StressSettings {
                 margin_px,
+                widen_to_rim_band: self.margin_px.is_none() && calibration.is_none(),
                 calibration,
                 optics,
                 optics_from_picture,
@@ -511,7 +512,6 @@ fn analyse(
                 "picture": found.picture.name(),
                 "foreground": found.foreground,
                 "parallax": found.detection.parallax,
-                "margin_px": settings.stress.margin_px,
                 "contacts": found.rule,
                 "calibration": args.calibration.as_ref().map(|p| p.display().to_string()),
                 "optics": settings.stress.optics,

@@ -190,6 +190,7 @@ fn photograph(
         },
         stress: StressSettings {
             margin_px: crate::stress::default_margin_px(smallest),
+            widen_to_rim_band: true,
             calibration: None,
             optics: Some(cam.pixel_optics()),
             optics_from_picture: None,

@@ -107,11 +107,11 @@ pub struct RenderArgs {
     #[arg(long)]
     pub white_light: bool,
     /// White light: the lamp's level per channel, R,G,B (fraction of full scale).
-    #[arg(long, value_delimiter = ',', num_args = 3, requires = "white_light",
+    #[arg(long, value_delimiter = ',', requires = "white_light",
           default_values_t = WHITE.illuminant)]
     pub illuminant: Vec<f64>,
     /// White light: the disk material's transmission per channel, R,G,B.
-    #[arg(long, value_delimiter = ',', num_args = 3, requires = "white_light",
+    #[arg(long, value_delimiter = ',', requires = "white_light",
           default_values_t = WHITE.tint)]
     pub tint: Vec<f64>,
     /// White light: width of each disk's darker outline inside its rim, pixels.
@@ -152,21 +152,27 @@ impl RenderArgs {
             face_inset_px: self.face_inset_px,
             rim_glow: self.rim_glow,
             rim_glow_px: self.rim_glow_px,
-            white_light: self.white_light.then(|| WhiteLight {
-                illuminant: three(&self.illuminant),
-                tint: three(&self.tint),
-                outline_px: self.outline_px,
-                outline_level: self.outline_level,
-            }),
+            white_light: match self.white_light {
+                true => Some(WhiteLight {
+                    illuminant: three("--illuminant", &self.illuminant)?,
+                    tint: three("--tint", &self.tint)?,
+                    outline_px: self.outline_px,
+                    outline_level: self.outline_level,
+                }),
+                false => None,
+            },
         };
         cam.check()?;
         Ok(cam)
     }
 }
 
-/// The three values clap has checked a list holds.
-fn three(values: &[f64]) -> [f64; 3] {
-    std::array::from_fn(|c| values[c])
+/// The red, green and blue values of a flag.
+fn three(flag: &str, values: &[f64]) -> anyhow::Result<[f64; 3]> {
+    match values {
+        &[r, g, b] => Ok([r, g, b]),
+        _ => bail!("{flag} takes three values R,G,B, got {values:?}"),
+    }
 }
 
 /// A stable 64-bit hash of a path (FNV-1a; written out because the standard library's hasher

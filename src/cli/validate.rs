@@ -2,8 +2,8 @@
 
 use super::analyze::fmt;
 use super::progress;
-use crate::validation::ensemble::{self, EnsembleCase, EnsembleMetrics, EnsembleTargets, Look};
-use crate::validation::{self as validate, Case, Metrics};
+use crate::validation::ensemble::{self, EnsembleCase, EnsembleMetrics, EnsembleTargets};
+use crate::validation::{self as validate, Case, Metrics, Pictures};
 use anyhow::Context;
 use clap::Args;
 use rayon::prelude::*;
@@ -46,10 +46,9 @@ pub struct ValidateArgs {
     /// With --ensemble: realizations per size.
     #[arg(long, default_value_t = 4, requires = "ensemble")]
     pub realizations: usize,
-    /// With --ensemble: deliver each packing as one colour picture, disks in its red channel and
-    /// fringes in its green one.
-    #[arg(long, requires = "ensemble")]
-    pub rgb: bool,
+    /// How each rendering reaches the pipeline.
+    #[arg(long, value_enum, default_value = "two-pictures")]
+    pub pictures: Pictures,
     /// Packing fraction of the rendered packings (the frictional disks jam at 0.789).
     #[arg(long, default_value_t = validate::RHO)]
     pub rho: f64,
@@ -65,7 +64,7 @@ pub struct ValidateArgs {
     #[arg(long)]
     pub margin_px: Option<f64>,
     /// Write each case's measured images, overlay, true and detected frames below this folder
-    /// (one folder per case, such as px40_q1.4); with --ensemble, each packing's pictures,
+    /// (one folder per case, such as px40_q1.4_fringes1.5); with --ensemble, each packing's pictures,
     /// optics.json and true, fitted and G² frames (px40_q1.4_fringes1.5/L24/r000/), from which
     /// a rerun of the same case takes every complete packing instead of reading it again.
     #[arg(long)]
@@ -106,6 +105,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
                     rho: args.rho,
                     face_inset_px: args.face_inset_px,
                     jpeg_quality: args.jpeg_quality,
+                    pictures: args.pictures,
                 })
             })
         })
@@ -125,10 +125,12 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     let results: Vec<Metrics> = cases
         .par_iter()
         .map(|c| {
-            let keep = args
-                .keep
-                .as_ref()
-                .map(|k| k.join(format!("px{}_q{}", c.px_per_d, c.size_ratio)));
+            let keep = args.keep.as_ref().map(|k| {
+                k.join(format!(
+                    "px{}_q{}_fringes{}",
+                    c.px_per_d, c.size_ratio, c.fringes
+                ))
+            });
             validate::run_case(c, keep.as_deref())
                 .with_context(|| format!("case {} px/d, size ratio {}", c.px_per_d, c.size_ratio))
         })
@@ -214,11 +216,6 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
     if !(1..=1000).contains(&args.realizations) {
         anyhow::bail!("--realizations {}: must be 1 to 1000", args.realizations);
     }
-    let pictures = if args.rgb {
-        Look::Rgb
-    } else {
-        Look::TwoPictures
-    };
     let packings = cases.len() * args.sizes.len() * args.realizations;
     let bar = progress::bar(packings, "packings");
     let mut results: Vec<EnsembleMetrics> = Vec::new();
@@ -226,7 +223,6 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
     for case in cases {
         let ensemble_case = EnsembleCase {
             look: *case,
-            pictures,
             sizes: args.sizes.clone(),
             realizations: args.realizations,
             keep: args.keep.as_ref().map(|k| {
@@ -325,7 +321,7 @@ fn print_ensemble(m: &EnsembleMetrics) -> bool {
         c.px_per_d,
         c.size_ratio,
         c.fringes,
-        m.case.pictures,
+        m.case.look.pictures,
         m.case.sizes,
         m.case.realizations,
         m.found_disks,

@@ -5,6 +5,7 @@ use crate::analysis::network::SpanRule;
 use crate::detect::PictureKind;
 use crate::picture::Channel;
 use crate::synthetic::ForceModel;
+use crate::validation::Pictures;
 use clap::builder::PossibleValue;
 use photonet_sim::render::optics::Polariscope;
 
@@ -48,6 +49,12 @@ value_enum!(PictureKind {
     BrightField => "bright-field": "Disks bright, gaps dark",
     Polarized => "polarized": "Dark background; disks glow faintly or show fringes",
     LightField => "light-field": "Bright background, darker tinted or fringed disks (inverted, then as bright-field)",
+});
+
+value_enum!(Pictures {
+    TwoPictures => "two-pictures": "Two grey pictures: bright field for the disks, polarized for the fringes",
+    Rgb => "rgb": "One colour picture: bright field in red, fringes in green",
+    WhiteLight => "white-light": "One colour photograph of a light-field polariscope in white light (tinted disks, coloured fringes); forces fitted with optics measured on it",
 });
 
 /// The polariscope's spelling ([`Polariscope`] lives in the simulator crate, where clap's trait

@@ -26,6 +26,11 @@
 //!   the gaps, a disk found twice) are rejected by the rim check of the refinement and by the
 //!   duplicate rule in [`super::disks`].
 //!
+//! A light field's picture, inverted, has its gaps darkest, but an unloaded disk there can sit
+//! below the local mean of fringed neighbours (their dark fringes are bright once inverted) and
+//! vanish from that mask; [`Foreground::AboveLocalBackground`] takes instead everything brighter
+//! than midway between the local background (the darkest level around) and the local mean.
+//!
 //! On a polarized picture alone ([`Foreground::AboveBackground`]) the mask is instead
 //! everything brighter than the dark background: the disks must glow (light leaking through
 //! the polarizers, or fringes); disks that show nothing cannot be found.
@@ -88,6 +93,11 @@ pub enum Foreground {
     /// A bright-field picture: disks bright, gaps dark; foreground is brighter than the local
     /// mean.
     LocalMean,
+    /// A light field's picture, inverted: gaps dark, every disk brighter than them but its
+    /// inside on either side of the local mean where it shows fringes; foreground is brighter
+    /// than midway between the local background (the minimum over the local mean's window,
+    /// then averaged over it) and the local mean.
+    AboveLocalBackground,
     /// A polarized (dark-field) picture: disks glow faintly (light leaking through the
     /// polarizers) or show fringes on a dark background; foreground is, after a 1 px
     /// Gaussian, brighter than the background (the 2nd percentile) by 6 standard deviations
@@ -96,23 +106,49 @@ pub enum Foreground {
     AboveBackground,
 }
 
+/// `image` averaged over a `window` × `window` box.
+fn box_mean(image: &Mat, window: i32) -> opencv::Result<Mat> {
+    let mut mean = Mat::default();
+    imgproc::box_filter(
+        image,
+        &mut mean,
+        core::CV_32F,
+        core::Size::new(window, window),
+        core::Point::new(-1, -1),
+        true,
+        core::BORDER_REFLECT,
+    )?;
+    Ok(mean)
+}
+
 /// The foreground mask (0 or 255) and its smoothed version, which the transform sees.
 fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat, Mat)> {
     let mut mask = Mat::default();
+    let window = ((MEAN_WINDOW_DIAMETERS * 2.0 * r_max) as i32).max(3) | 1;
     match foreground {
         Foreground::LocalMean => {
-            let window = ((MEAN_WINDOW_DIAMETERS * 2.0 * r_max) as i32).max(3) | 1;
-            let mut mean = Mat::default();
-            imgproc::box_filter(
-                raw,
-                &mut mean,
-                core::CV_32F,
+            core::compare(raw, &box_mean(raw, window)?, &mut mask, core::CMP_GT)?;
+        }
+        Foreground::AboveLocalBackground => {
+            let kernel = imgproc::get_structuring_element(
+                imgproc::MORPH_RECT,
                 core::Size::new(window, window),
                 core::Point::new(-1, -1),
-                true,
-                core::BORDER_REFLECT,
             )?;
-            core::compare(raw, &mean, &mut mask, core::CMP_GT)?;
+            let mut minimum = Mat::default();
+            imgproc::erode(
+                raw,
+                &mut minimum,
+                &kernel,
+                core::Point::new(-1, -1),
+                1,
+                core::BORDER_REFLECT,
+                imgproc::morphology_default_border_value()?,
+            )?;
+            let mut level = Mat::default();
+            let (background, mean) = (box_mean(&minimum, window)?, box_mean(raw, window)?);
+            core::add_weighted(&background, 0.5, &mean, 0.5, 0.0, &mut level, -1)?;
+            core::compare(raw, &level, &mut mask, core::CMP_GT)?;
         }
         Foreground::AboveBackground => {
             let smooth = gaussian(raw)?;

@@ -136,6 +136,13 @@ impl PictureKind {
         }
     }
 
+    /// The foreground of a second read of the picture under this model: a light field is read
+    /// again above its local background, where unloaded disks among fringed ones show
+    /// ([`Foreground::AboveLocalBackground`]).
+    fn second_foreground(self) -> Option<Foreground> {
+        (self == PictureKind::LightField).then_some(Foreground::AboveLocalBackground)
+    }
+
     /// The name written in frame.json.
     pub fn name(self) -> &'static str {
         match self {
@@ -243,6 +250,16 @@ impl Found {
     }
 }
 
+/// One read of the detection picture: its model, foreground and picture (the model's view),
+/// the disks found, and those of them in the region.
+type Read = (
+    PictureKind,
+    Foreground,
+    GreyImage,
+    Detection,
+    Vec<disks::Disk>,
+);
+
 /// Finds the disks on `detect_on`, their contacts (with G² evidence from `stress`, the
 /// polarized picture of the same packing) and the disks touching the container; `partner`
 /// says `detect_on` is a bright-field picture taken beside `stress`.
@@ -272,44 +289,53 @@ pub fn find(
             height: detect_on.height,
         });
     }
-    // Each model on its own picture (the light field's inverted); the one that finds the most
-    // disks in the region wins, the first listed on a tie. A disk another model reads where the
+    // Each model on its own picture (the light field's inverted), then the second reads; the
+    // one that finds the most disks in the region wins, the first listed on a tie. A disk another model reads where the
     // winner finds none joins it when the winner's picture confirms it: its rim shows there
     // (it is read again), or it stands out of its surroundings as the winner's disks commonly
     // do. A light-field model sees a disk's outline, a bright-field one the edge of its face
     // inside a dark side wall, and at a container's walls only one of them shows.
-    // Where the detection picture is the stress picture itself, a fringe beside a loaded
-    // contact looks like a gap: the gap test would drop the contacts that carry load.
-    let fringed = !partner && detect_on.data == stress.data;
-    let mut reads: Vec<(PictureKind, GreyImage, Detection, Vec<disks::Disk>)> = Vec::new();
+    let (mut reads, mut second_reads): (Vec<Read>, Vec<Read>) = (Vec::new(), Vec::new());
     let mut last_error = None;
-    for kind in settings.picture.candidates(partner) {
+    let kinds = settings.picture.candidates(partner);
+    let main = kinds.iter().map(|&k| (k, k.foreground(), false));
+    let second = kinds
+        .iter()
+        .filter_map(|&k| k.second_foreground().map(|f| (k, f, true)));
+    for (kind, foreground, is_second) in main.chain(second) {
         let picture = kind.view(detect_on);
-        match disks::detect(
-            &picture,
-            &settings.classes,
-            settings.region,
-            kind.foreground(),
-        ) {
+        match disks::detect(&picture, &settings.classes, settings.region, foreground) {
             Ok(read) => {
                 let inside = disks::disks_in(&read, settings.region);
-                reads.push((kind, picture, read, inside));
+                let to = if is_second {
+                    &mut second_reads
+                } else {
+                    &mut reads
+                };
+                to.push((kind, foreground, picture, read, inside));
             }
             Err(e) => last_error = Some(e),
         }
     }
-    let Some(winner) = (0..reads.len()).reduce(|b, k| {
-        if reads[k].3.len() > reads[b].3.len() {
-            k
-        } else {
-            b
-        }
-    }) else {
+    let count = |k: usize| {
+        let read = reads
+            .get(k)
+            .unwrap_or_else(|| &second_reads[k - reads.len()]);
+        read.4.len()
+    };
+    let Some(winner) =
+        (0..reads.len() + second_reads.len())
+            .reduce(|b, k| if count(k) > count(b) { k } else { b })
+    else {
         return Err(last_error.expect("one model at least was tried"));
     };
-    let (picture_kind, detect_on, mut detection, inside) = reads.swap_remove(winner);
+    let (picture_kind, foreground, detect_on, mut detection, inside) = if winner < reads.len() {
+        reads.swap_remove(winner)
+    } else {
+        second_reads.swap_remove(winner - reads.len())
+    };
     let common = disks::common_contrast(&detect_on, &inside);
-    for (_, _, other, _) in &reads {
+    for (_, _, _, other, _) in reads.iter().chain(&second_reads) {
         disks::add_unclashed(&mut detection, other, |found, disk| {
             let stands_out = common.is_some_and(|t| disks::stands_out(&detect_on, disk.circle, t));
             disks::reread(&detect_on, found, disk).or(stands_out.then_some(*disk))
@@ -317,7 +343,6 @@ pub fn find(
     }
     disks::keep_region(&mut detection, settings.region);
     let detect_on = &detect_on;
-    let foreground = picture_kind.foreground();
     if detection.disks.is_empty() {
         let ranges: Vec<String> = settings
             .classes
@@ -335,8 +360,12 @@ pub fn find(
         .gap_px
         .unwrap_or_else(|| contacts::apparent_gap_px(&circles, &settings.classes, rule.tol_px));
     rule.gap_px = Some(gap);
-    if foreground == Foreground::LocalMean
-        && !fringed
+    // Where the detection picture shows the fringes, one beside a loaded contact looks like a
+    // gap: the gap test would drop the contacts that carry load.
+    if matches!(
+        foreground,
+        Foreground::LocalMean | Foreground::AboveLocalBackground
+    ) && (partner || !shows_fringes(detect_on, stress, &detection.disks))
         && rule.darkness_max.is_none()
         && contacts::faces_merge(detect_on, &detection.disks, gap, rule.tol_px)
     {
@@ -360,6 +389,31 @@ pub fn find(
         foreground,
         rule,
     })
+}
+
+/// |Pearson r| of the two pictures' levels inside the disks above which the detection picture
+/// shows the stress picture's fringes.
+const FRINGES_SHOWN_CORRELATION: f64 = 0.5;
+
+/// Whether `detect_on` shows the fringes of `stress`: their levels within 0.8 r of the disks'
+/// centres correlate, |r| ≥ [`FRINGES_SHOWN_CORRELATION`] (one picture, or its inverse; a
+/// colour photograph's grey levels and its green channel), where a bright-field partner's
+/// uniform faces or a red channel taken through a red filter show none.
+fn shows_fringes(detect_on: &GreyImage, stress: &GreyImage, disks: &[disks::Disk]) -> bool {
+    let (mut n, mut sa, mut sb, mut saa, mut sbb, mut sab) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for d in disks {
+        let c = d.circle;
+        for (col, row) in detect_on.pixels_within(c.x, c.y, 0.8 * c.r) {
+            let k = row * detect_on.width + col;
+            let (a, b) = (f64::from(detect_on.data[k]), f64::from(stress.data[k]));
+            n += 1.0;
+            (sa, sb) = (sa + a, sb + b);
+            (saa, sbb, sab) = (saa + a * a, sbb + b * b, sab + a * b);
+        }
+    }
+    let covariance = sab / n - (sa / n) * (sb / n);
+    let spread = ((saa / n - (sa / n).powi(2)) * (sbb / n - (sb / n).powi(2))).sqrt();
+    n > 0.0 && spread > 0.0 && (covariance / spread).abs() >= FRINGES_SHOWN_CORRELATION
 }
 
 /// The packing's domain: the region of interest, or the box of the packing's outer layers.

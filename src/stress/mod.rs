@@ -25,8 +25,12 @@ pub fn default_margin_px(smallest_diameter_px: f64) -> f64 {
 /// How forces are read off the polarized picture.
 #[derive(Clone, Debug)]
 pub struct StressSettings {
-    /// Pixels next to the rim left out of each disk's G².
+    /// Pixels next to the rim left out of each disk's G² and fit.
     pub margin_px: f64,
+    /// Widen G²'s margin to the picture's rim band ([`g2::rim_band_px`]) where that is wider
+    /// (the fits keep `margin_px`: they model the loads at the rim, where the fringes
+    /// concentrate, and lose more with a wider margin than the band misleads them).
+    pub widen_to_rim_band: bool,
     /// G² → force, when calibrated.
     pub calibration: Option<Calibration>,
     /// The optics, to fit each disk's contact forces to its fringe pattern (then the force).
@@ -75,6 +79,10 @@ pub struct Forces {
     pub force: Vec<f64>,
     /// The optics the forces were fitted with (given, or measured on the picture).
     pub optics: Option<Optics>,
+    /// The margin G² applied, pixels.
+    pub margin_px: f64,
+    /// The picture's rim band, pixels, where it was measured.
+    pub rim_band_px: Option<f64>,
 }
 
 /// Reads the forces of the disks and contacts of `layout` off `stress`; `edge[k]` says whether
@@ -85,12 +93,16 @@ pub fn measure(
     edge: &[bool],
     settings: &StressSettings,
 ) -> Forces {
+    let rim_band_px = settings
+        .widen_to_rim_band
+        .then(|| g2::rim_band_px(stress, &layout.disks));
+    let margin_px = settings.margin_px.max(rim_band_px.unwrap_or(0.0));
     let points = layout.points();
     let shares: Vec<Shares> = layout
         .disks
         .par_iter()
         .zip(&points)
-        .map(|(&[x, y, r], points)| shares::shares(stress, x, y, r - settings.margin_px, points))
+        .map(|(&[x, y, r], points)| shares::shares(stress, x, y, r - margin_px, points))
         .collect();
     let g2: Vec<f64> = shares.iter().map(Shares::mean).collect();
     let calibrated = settings.calibration.as_ref().map(|cal| {
@@ -114,15 +126,8 @@ pub fn measure(
             .and_then(|f| measured_optics::from_picture(stress, &layout.disks, f))
     });
     let fits = optics.as_ref().map(|optics| {
-        fit_all(
-            stress,
-            layout,
-            &points,
-            &shares,
-            edge,
-            settings.margin_px,
-            optics,
-        )
+        let margin_px = settings.margin_px;
+        fit_all(stress, layout, &points, &shares, edge, margin_px, optics)
     });
     let lists: Vec<&[f64]> = shares.iter().map(|s| s.sums.as_slice()).collect();
     let pair_shares = layout
@@ -149,6 +154,8 @@ pub fn measure(
     };
     Forces {
         optics,
+        margin_px,
+        rim_band_px,
         shares,
         g2,
         calibrated,

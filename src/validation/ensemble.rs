@@ -7,13 +7,11 @@
 //! separates what the forces change from what the detected contacts and walls change.
 
 use super::{
-    camera, match_disks, packing, photograph, settings, write_failed, write_pictures, Case,
-    ValidationError,
+    camera, deliver, match_disks, packing, settings, write_failed, Case, Delivered, ValidationError,
 };
 use crate::analysis::network::Network;
 use crate::analysis::{self, corners, AnalysisOptions, Report, SizeGroup};
 use crate::frame::Frame;
-use crate::picture::{self, Channel, GreyImage};
 use crate::pipeline;
 use crate::stress::StressSettings;
 use photonet_sim::protocol::realization_seed;
@@ -22,24 +20,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-/// How the two pictures reach the pipeline.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Look {
-    /// Two grey pictures: bright field for the disks, polarized for the fringes.
-    TwoPictures,
-    /// One colour picture, the bright field in its red channel and the fringes in its green one
-    /// (8 bits, as a colour camera writes it), split again by the pipeline's channel reader.
-    Rgb,
-}
-
 /// An ensemble case: the look of the pictures and the ensemble.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EnsembleCase {
-    /// Resolution, fringes, size ratio, seed and packing fraction (its `l` is unused).
+    /// Resolution, fringes, size ratio, seed, packing fraction and pictures (its `l` is unused).
     pub look: Case,
-    /// How the pictures are delivered.
-    pub pictures: Look,
     /// Wall lengths L of the sizes.
     pub sizes: Vec<usize>,
     /// Realizations per size.
@@ -300,26 +285,29 @@ fn read_back(
 ) -> Result<Triple, ValidationError> {
     let cam = camera(&case.look, &truth)?;
     let r = render::render(&truth, &cam, seed);
-    let jpeg = case.look.jpeg_quality;
-    let (bright, polar) = match case.pictures {
-        Look::TwoPictures => (
-            photograph(r.bright, r.width, r.height, cam.bits, jpeg),
-            photograph(r.polar, r.width, r.height, cam.bits, jpeg),
-        ),
-        Look::Rgb => split_rgb(&r.bright, &r.polar, (r.width, r.height), jpeg),
-    };
+    let pictures = deliver(&r, &cam, &case.look);
     let with_optics = settings(&case.look, None, Some(cam.pixel_optics()));
-    let analysed = pipeline::analyse(&bright, &polar, true, &with_optics, |_| Default::default())?;
+    let analysed = pipeline::analyse(
+        &pictures.bright,
+        &pictures.polar,
+        pictures.partner,
+        &with_optics,
+        |_| Default::default(),
+    )?;
     let g2_only = StressSettings {
         optics: None,
         ..with_optics.stress.clone()
     };
-    let g2 = pipeline::measure(analysed.found.clone(), &polar, &g2_only, Default::default());
+    let g2 = pipeline::measure(
+        analysed.found.clone(),
+        &pictures.polar,
+        &g2_only,
+        Default::default(),
+    );
     if let Some(dir) = keep {
         write_packing(
             dir,
-            &bright,
-            &polar,
+            &pictures,
             &cam.pixel_optics(),
             &r.truth,
             &analysed.frame,
@@ -365,7 +353,7 @@ fn kept_packing(dir: &Path, l: usize) -> Option<Result<Triple, ValidationError>>
 /// new folder.
 fn check_kept_case(keep: &Path, case: &EnsembleCase) -> Result<(), ValidationError> {
     let path = keep.join(CASE_FILE);
-    let look = serde_json::json!({ "look": case.look, "pictures": case.pictures });
+    let look = serde_json::json!({ "look": case.look, "pictures": case.look.pictures });
     match std::fs::read_to_string(&path) {
         Ok(text) => {
             let same = serde_json::from_str::<serde_json::Value>(&text).is_ok_and(|v| v == look);
@@ -393,14 +381,13 @@ fn check_kept_case(keep: &Path, case: &EnsembleCase) -> Result<(), ValidationErr
 /// and G² frames.
 fn write_packing(
     dir: &Path,
-    bright: &GreyImage,
-    polar: &GreyImage,
+    pictures: &Delivered,
     optics: &photonet_sim::render::optics::Optics,
     truth: &Frame,
     fitted: &Frame,
     g2: &Frame,
 ) -> Result<(), ValidationError> {
-    write_pictures(dir, bright, polar)?;
+    pictures.write(dir)?;
     let path = dir.join("optics.json");
     let json = serde_json::to_string_pretty(optics).map_err(|e| write_failed(&path, e))?;
     std::fs::write(&path, json + "\n").map_err(|e| write_failed(&path, e))?;
@@ -408,34 +395,6 @@ fn write_packing(
     fitted.write(&dir.join("fitted"))?;
     g2.write(&dir.join("g2"))?;
     Ok(())
-}
-
-/// The two renderings packed into one 8-bit RGB picture (bright in red, polarized in green,
-/// blue empty), saved as a JPEG of quality `jpeg` and read back when set, and split again by
-/// [`picture::channel`], as `detect --channel red --stress-channel green` reads a colour
-/// photograph.
-fn split_rgb(
-    bright: &[f32],
-    polar: &[f32],
-    (width, height): (usize, usize),
-    jpeg: Option<u8>,
-) -> (GreyImage, GreyImage) {
-    let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-    let pixels: Vec<u8> = bright
-        .iter()
-        .zip(polar)
-        .flat_map(|(&b, &p)| [byte(b), byte(p), 0])
-        .collect();
-    let rgb = image::RgbImage::from_raw(width as u32, height as u32, pixels)
-        .expect("the buffer holds width × height pixels");
-    let mut picture = image::DynamicImage::ImageRgb8(rgb);
-    if let Some(quality) = jpeg {
-        picture = picture::jpeg_round_trip(&picture, quality);
-    }
-    (
-        picture::channel(&picture, Channel::Red),
-        picture::channel(&picture, Channel::Green),
-    )
 }
 
 /// Analyses one route's frames by size.

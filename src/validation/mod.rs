@@ -24,7 +24,9 @@ use crate::stress::inversion::Optics;
 use crate::stress::StressSettings;
 use photonet_sim::params::{NamedSystem, Params};
 use photonet_sim::protocol::{Observer, Run, SimError};
-use photonet_sim::render::camera::{self, Camera};
+use photonet_sim::render::camera::{self, Camera, Rendered};
+use photonet_sim::render::optics::Polariscope;
+use photonet_sim::render::white_light::WhiteLight;
 use serde::Serialize;
 use std::collections::HashSet;
 use std::path::Path;
@@ -68,6 +70,38 @@ pub enum ValidationError {
     },
 }
 
+/// How a rendering's pictures reach the pipeline.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Pictures {
+    /// Two grey pictures: bright field for the disks, polarized for the fringes.
+    #[default]
+    TwoPictures,
+    /// One colour picture, the bright field in its red channel and the fringes in its green one
+    /// (8 bits, as a colour camera writes it), split again by the pipeline's channel reader.
+    Rgb,
+    /// One colour photograph of a light-field polariscope in white light
+    /// ([`photonet_sim::render::white_light`]: tinted, outlined disks on a bright background,
+    /// coloured fringes), 8 bits: the disks are found on its grey levels by `--picture auto`,
+    /// the forces read off its green channel with optics measured on the photograph, as on a
+    /// real one.
+    WhiteLight,
+}
+
+impl Pictures {
+    fn is_two_pictures(&self) -> bool {
+        *self == Pictures::TwoPictures
+    }
+
+    /// The channel the stress is read from.
+    pub fn stress_channel(self) -> Channel {
+        match self {
+            Pictures::WhiteLight => Channel::Green,
+            _ => Channel::Gray,
+        }
+    }
+}
+
 /// One validation case.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Case {
@@ -91,6 +125,9 @@ pub struct Case {
     /// The pictures are saved as 8-bit JPEG files of this quality (1–100) and read back
     /// (`None`: lossless, at the camera's bit depth).
     pub jpeg_quality: Option<u8>,
+    /// How the pictures reach the pipeline (left out of the JSON for two pictures).
+    #[serde(skip_serializing_if = "Pictures::is_two_pictures")]
+    pub pictures: Pictures,
 }
 
 /// How well the pipeline did on one case.
@@ -152,20 +189,127 @@ pub struct Metrics {
 }
 
 /// The camera of the validation: the renderer's defaults (noise, 0.7 px blur, 15% lighting
-/// gradient, 8 bits) at the case's resolution and fringe value.
+/// gradient, 8 bits) at the case's resolution and fringe value; for a white-light photograph,
+/// a light-field polariscope (parallel polarizers, [`LIGHT_FIELD_BACKGROUND`] between disks)
+/// with the renderer's white-light colours.
 pub fn camera(case: &Case, frame: &Frame) -> Result<Camera, ValidationError> {
     let fringe_value = camera::one_fringe_value(frame)
         .ok_or(ValidationError::Empty("a packing without forces"))?
         / case.fringes;
     Ok(Camera {
-        px_per_d: case.px_per_d,
         optics: Optics {
             fringe_value,
-            ..Camera::DEFAULT.optics
+            ..look_camera(case).optics
         },
+        ..look_camera(case)
+    })
+}
+
+/// The level between disks in a light-field polariscope's photograph, fraction of full scale.
+pub const LIGHT_FIELD_BACKGROUND: f64 = 0.95;
+
+/// The camera of a case before its fringe value is known.
+fn look_camera(case: &Case) -> Camera {
+    let base = Camera {
+        px_per_d: case.px_per_d,
         face_inset_px: case.face_inset_px,
         ..Camera::DEFAULT
-    })
+    };
+    match case.pictures {
+        Pictures::WhiteLight => Camera {
+            optics: Optics {
+                polariscope: Polariscope::BrightField,
+                background: LIGHT_FIELD_BACKGROUND,
+                ..base.optics
+            },
+            white_light: Some(WhiteLight::DEFAULT),
+            ..base
+        },
+        _ => base,
+    }
+}
+
+/// A rendering as the pipeline receives it.
+pub struct Delivered {
+    /// The picture the disks are found on.
+    pub bright: GreyImage,
+    /// The picture the stress is read from.
+    pub polar: GreyImage,
+    /// Whether `bright` is a bright-field partner of `polar`.
+    pub partner: bool,
+    /// The colour picture both were read from, if one was.
+    pub colour: Option<image::DynamicImage>,
+}
+
+impl Delivered {
+    /// Creates `dir` and writes bright.png and polar.png there (8 bits), and colour.png when
+    /// the case delivered one.
+    pub fn write(&self, dir: &Path) -> Result<(), ValidationError> {
+        std::fs::create_dir_all(dir).map_err(|e| write_failed(dir, e))?;
+        for (name, image) in [("bright.png", &self.bright), ("polar.png", &self.polar)] {
+            let path = dir.join(name);
+            image
+                .to_luma8()
+                .save(&path)
+                .map_err(|e| write_failed(&path, e))?;
+        }
+        if let Some(colour) = &self.colour {
+            let path = dir.join("colour.png");
+            colour.save(&path).map_err(|e| write_failed(&path, e))?;
+        }
+        Ok(())
+    }
+}
+
+/// The rendering `r` by camera `cam` as the case delivers it.
+pub fn deliver(r: &Rendered, cam: &Camera, case: &Case) -> Delivered {
+    let jpeg = case.jpeg_quality;
+    let (w, h) = (r.width, r.height);
+    let from_colour =
+        |colour: image::DynamicImage, channels: [Channel; 2], partner: bool| Delivered {
+            bright: crate::picture::channel(&colour, channels[0]),
+            polar: crate::picture::channel(&colour, channels[1]),
+            partner,
+            colour: Some(colour),
+        };
+    match (case.pictures, &r.white) {
+        (Pictures::Rgb, _) => {
+            let empty = vec![0.0; r.polar.len()];
+            let colour = colour_photograph([&r.bright, &r.polar, &empty], (w, h), jpeg);
+            from_colour(colour, [Channel::Red, Channel::Green], true)
+        }
+        (Pictures::WhiteLight, Some([red, green, blue])) => {
+            let colour = colour_photograph([red, green, blue], (w, h), jpeg);
+            let stress = Pictures::WhiteLight.stress_channel();
+            from_colour(colour, [Channel::Gray, stress], false)
+        }
+        _ => Delivered {
+            bright: photograph(r.bright.clone(), w, h, cam.bits, jpeg),
+            polar: photograph(r.polar.clone(), w, h, cam.bits, jpeg),
+            partner: true,
+            colour: None,
+        },
+    }
+}
+
+/// Three planes packed into one 8-bit RGB picture, as a colour camera writes it, saved as a JPEG
+/// of quality `jpeg` and read back when set.
+fn colour_photograph(
+    planes: [&[f32]; 3],
+    (width, height): (usize, usize),
+    jpeg: Option<u8>,
+) -> image::DynamicImage {
+    let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    let pixels: Vec<u8> = (0..planes[0].len())
+        .flat_map(|k| planes.map(|p| byte(p[k])))
+        .collect();
+    let rgb = image::RgbImage::from_raw(width as u32, height as u32, pixels)
+        .expect("the buffer holds width × height pixels");
+    let picture = image::DynamicImage::ImageRgb8(rgb);
+    match jpeg {
+        Some(quality) => crate::picture::jpeg_round_trip(&picture, quality),
+        None => picture,
+    }
 }
 
 /// Checks a case's numbers before any work; returns the bytes it will need at most (its packing,
@@ -178,11 +322,7 @@ pub fn check_case(case: &Case) -> Result<f64, ValidationError> {
         ..Params::named(NamedSystem::MonoFrictional, case.l)
     };
     params.check()?;
-    let cam = Camera {
-        px_per_d: case.px_per_d,
-        face_inset_px: case.face_inset_px,
-        ..Camera::default()
-    };
+    let cam = look_camera(case);
     cam.check()?;
     let side = case.l as f64;
     let domain = photonet_sim::frame::Domain {
@@ -245,15 +385,23 @@ pub fn classes(case: &Case) -> Vec<RadiusRange> {
         .collect()
 }
 
-/// The pipeline's settings for a case.
+/// The pipeline's settings for a case, fitting the forces with `optics` when given. A white-light
+/// photograph is not the renderer's one-wavelength picture: its disks are found by `auto`, and
+/// only the fringe value of `optics` is used, the rest measured on the photograph.
 pub fn settings(case: &Case, calibration: Option<Calibration>, optics: Option<Optics>) -> Settings {
     let classes = classes(case);
     let smallest = crate::detect::disks::smallest_diameter(&classes);
+    let white_light = case.pictures == Pictures::WhiteLight;
+    let (picture, optics, optics_from_picture) = if white_light {
+        (PictureKind::Auto, None, optics.map(|o| o.fringe_value))
+    } else {
+        (PictureKind::BrightField, optics, None)
+    };
     Settings {
         detect: DetectSettings {
             classes: classes.clone(),
             region: Region::LargestCluster,
-            picture: PictureKind::BrightField,
+            picture,
             contacts: ContactRule {
                 tol_px: contacts::default_tol_px(&classes),
                 wall_tol_px: contacts::default_wall_tol_px(&classes),
@@ -265,10 +413,12 @@ pub fn settings(case: &Case, calibration: Option<Calibration>, optics: Option<Op
         stress: StressSettings {
             margin_px: case
                 .margin_px
+                .or(calibration.as_ref().map(|c| c.settings.margin_px))
                 .unwrap_or_else(|| crate::stress::default_margin_px(smallest)),
+            widen_to_rim_band: case.margin_px.is_none() && calibration.is_none(),
             calibration,
             optics,
-            optics_from_picture: None,
+            optics_from_picture,
         },
     }
 }
@@ -312,21 +462,19 @@ pub fn quantize(values: Vec<f32>, width: usize, height: usize, bits: u8) -> Grey
 pub struct Trial {
     /// The truth, in pixels.
     pub truth: Frame,
-    /// The bright-field image the disks were found on.
-    pub bright: GreyImage,
-    /// The polarized image G² was measured on.
-    pub polar: GreyImage,
+    /// The pictures the pipeline read.
+    pub pictures: Delivered,
     /// What the pipeline made of it.
     pub analysed: Analysed,
 }
 
 impl Trial {
-    /// Writes bright.png, polar.png, overlay.png, truth/ and detected/ into `dir`.
+    /// Writes the pictures ([`Delivered::write`]), overlay.png, truth/ and detected/ into `dir`.
     pub fn write(&self, dir: &Path) -> Result<(), ValidationError> {
-        write_pictures(dir, &self.bright, &self.polar)?;
+        self.pictures.write(dir)?;
         let path = dir.join("overlay.png");
         crate::detect::overlay::draw(
-            &self.bright,
+            &self.pictures.bright,
             &self.analysed.found.detection,
             &self.analysed.found.contacts,
             &self.analysed.frame.meta.domain,
@@ -347,23 +495,6 @@ fn write_failed(path: &Path, error: impl std::fmt::Display) -> ValidationError {
     }
 }
 
-/// Creates `dir` and writes the two pictures there as bright.png and polar.png (8 bits).
-fn write_pictures(
-    dir: &Path,
-    bright: &GreyImage,
-    polar: &GreyImage,
-) -> Result<(), ValidationError> {
-    std::fs::create_dir_all(dir).map_err(|e| write_failed(dir, e))?;
-    for (name, image) in [("bright.png", bright), ("polar.png", polar)] {
-        let path = dir.join(name);
-        image
-            .to_luma8()
-            .save(&path)
-            .map_err(|e| write_failed(&path, e))?;
-    }
-    Ok(())
-}
-
 /// Renders `frame` and runs the pipeline on its bright-field and polarized images.
 pub fn render_and_analyse(
     frame: &Frame,
@@ -373,20 +504,17 @@ pub fn render_and_analyse(
 ) -> Result<Trial, ValidationError> {
     let cam = camera(case, frame)?;
     let r = camera::render(frame, &cam, seed);
-    let jpeg = case.jpeg_quality;
-    let bright = photograph(r.bright, r.width, r.height, cam.bits, jpeg);
-    let polar = photograph(r.polar, r.width, r.height, cam.bits, jpeg);
+    let pictures = deliver(&r, &cam, case);
     let analysed = analyse(
-        &bright,
-        &polar,
-        true,
+        &pictures.bright,
+        &pictures.polar,
+        pictures.partner,
         &settings(case, calibration, None),
         |_| Default::default(),
     )?;
     Ok(Trial {
         truth: r.truth,
-        bright,
-        polar,
+        pictures,
         analysed,
     })
 }
@@ -465,11 +593,10 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> Result<Metrics, ValidationE
             })
         })
         .collect();
-    let margin_px = settings(case, None, None).stress.margin_px;
-    let cal = calibration::calibrate(&samples, MeasureSettings::new(margin_px, Channel::Gray))
-        .ok_or(ValidationError::Empty(
-            "too few matched disks to calibrate G² on the first packing",
-        ))?;
+    let measure = MeasureSettings::new(analysed.forces.margin_px, case.pictures.stress_channel());
+    let cal = calibration::calibrate(&samples, measure).ok_or(ValidationError::Empty(
+        "too few matched disks to calibrate G² on the first packing",
+    ))?;
 
     let test = packing(
         case.size_ratio,
@@ -485,7 +612,7 @@ pub fn run_case(case: &Case, keep: Option<&Path>) -> Result<Metrics, ValidationE
     let optics = camera(case, &test)?.pixel_optics();
     let fitted = pipeline::measure(
         trial.analysed.found.clone(),
-        &trial.polar,
+        &trial.pictures.polar,
         &settings(case, Some(cal.clone()), Some(optics)).stress,
         Default::default(),
     );
