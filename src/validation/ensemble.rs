@@ -296,6 +296,7 @@ fn read_back(
     )?;
     let g2_only = StressSettings {
         optics: None,
+        optics_from_picture: None,
         ..with_optics.stress.clone()
     };
     let g2 = pipeline::measure(
