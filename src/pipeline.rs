@@ -159,7 +159,8 @@ pub fn assemble(found: &Found, forces: &Forces, describe: Map<String, Value>) ->
     contacts.extra = vec![
         column("cx", found_contacts.iter().map(|c| c.x).collect()),
         column("cy", found_contacts.iter().map(|c| c.y).collect()),
-        column("g2", found_contacts.iter().map(|c| c.g2).collect()),
+        column("g2_i", found_contacts.iter().map(|c| c.g2[0]).collect()),
+        column("g2_j", found_contacts.iter().map(|c| c.g2[1]).collect()),
         column(
             "darkness",
             found_contacts.iter().map(|c| c.darkness).collect(),

@@ -244,6 +244,14 @@ pub struct PhotoScore {
     pub contact_recall: Option<f64>,
     /// And precision.
     pub contact_precision: Option<f64>,
+    /// The best that a threshold on the contacts' photoelastic evidence (the smaller of
+    /// contacts.csv's `g2_i`, `g2_j`, as `--contact-g2-min` applies it) could give against the
+    /// reference: the largest min(recall, precision) over thresholds.
+    pub contact_ceiling: Option<f64>,
+    /// How well the geometry of each side agrees with the reference's own contacts: the
+    /// standard deviation of the gap d − r_i − r_j over the reference's contacts between
+    /// matched disks, pixels, in the reference's circles and in ours.
+    pub contact_gap_sd_px: Option<[f64; 2]>,
     /// Spearman of our G² with the reference's, over matched disks.
     pub g2_spearman: Option<f64>,
     /// Spearman of our force with the reference's fitted force.
@@ -305,6 +313,7 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         (sum / n).sqrt()
     });
     let (mut contact_recall, mut contact_precision) = (None, None);
+    let (mut contact_ceiling, mut contact_gap_sd_px) = (None, None);
     if let Some(true_contacts) = &reference.contacts {
         let to_ref: HashMap<usize, usize> = pairs.iter().map(|&(k, m)| (m, k)).collect();
         let ours: HashSet<(usize, usize)> = frame
@@ -324,6 +333,26 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         let hits = ours.iter().filter(|c| between.contains(c)).count();
         contact_recall = (!between.is_empty()).then(|| ratio(hits, between.len()));
         contact_precision = (!ours.is_empty()).then(|| ratio(hits, ours.len()));
+        contact_ceiling = evidence_ceiling(frame, &to_ref, &between);
+        let gaps = |of: &dyn Fn(usize) -> [f64; 3]| -> Vec<f64> {
+            between
+                .iter()
+                .map(|&&(a, b)| {
+                    let ([xa, ya, ra], [xb, yb, rb]) = (of(a), of(b));
+                    (xb - xa).hypot(yb - ya) - ra - rb
+                })
+                .collect()
+        };
+        let theirs = gaps(&|k| {
+            let d = &reference.disks[k];
+            [d.x, d.y, d.r]
+        });
+        let ours = gaps(&|k| {
+            let m = matches[k].expect("between matched disks");
+            [p.x[m], p.y[m], p.r[m]]
+        });
+        contact_gap_sd_px =
+            (between.len() >= 2).then(|| [standard_deviation(&theirs), standard_deviation(&ours)]);
     }
     let g2_column = Column::find(&p.extra, "g2");
     let rank = |theirs: fn(&RefDisk) -> Option<f64>, ours: &[f64]| {
@@ -342,10 +371,59 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         centre_rms_px,
         contact_recall,
         contact_precision,
+        contact_ceiling,
+        contact_gap_sd_px,
         g2_spearman: g2_column.and_then(|c| rank(|d| d.g2, &c.values)),
         force_spearman: rank(|d| d.force, &p.force),
         two_sided: two_sided_difference(frame),
     }
+}
+
+/// The largest min(recall, precision) against the reference's contacts `between` (matched
+/// disks, reference indices) that keeping only our contacts whose smaller face G² (`g2_i`,
+/// `g2_j`) reaches a threshold gives, over every threshold; `None` without those columns.
+fn evidence_ceiling(
+    frame: &Frame,
+    to_ref: &HashMap<usize, usize>,
+    between: &HashSet<&(usize, usize)>,
+) -> Option<f64> {
+    let extra = &frame.contacts.extra;
+    let (gi, gj) = (Column::find(extra, "g2_i")?, Column::find(extra, "g2_j")?);
+    // (evidence, whether the reference lists it) of each contact between matched disks.
+    let mut ours: Vec<(f64, bool)> = frame
+        .contacts
+        .i
+        .iter()
+        .zip(&frame.contacts.j)
+        .zip(gi.values.iter().zip(&gj.values))
+        .filter_map(|((i, j), (a, b))| {
+            let (x, y) = (*to_ref.get(i)?, *to_ref.get(j)?);
+            Some((a.min(*b), between.contains(&(x.min(y), x.max(y)))))
+        })
+        .collect();
+    if ours.is_empty() || between.is_empty() {
+        return None;
+    }
+    // Thresholds at each contact's evidence, strongest first: keeping the k strongest.
+    ours.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut hits = 0;
+    let mut best: f64 = 0.0;
+    for (k, (_, listed)) in ours.iter().enumerate() {
+        hits += usize::from(*listed);
+        let (recall, precision) = (
+            hits as f64 / between.len() as f64,
+            hits as f64 / (k + 1) as f64,
+        );
+        best = best.max(recall.min(precision));
+    }
+    Some(best)
+}
+
+/// The population standard deviation of `values`.
+fn standard_deviation(values: &[f64]) -> f64 {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
 }
 
 /// The median relative difference of the contacts' fn as fitted on either disk (`fn_i`,

@@ -130,7 +130,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         .transpose()?;
     let work = tempfile::tempdir().context("cannot create a temporary folder")?;
     println!(
-        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>6} {:>8} {:>7} {:>7}  note",
+        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>8} {:>7} {:>7}  note",
         "photo",
         "found/ref",
         "recall",
@@ -138,6 +138,8 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         "centre",
         "c.rec",
         "c.prec",
+        "c.best",
+        "gap σ r/o",
         "G² ρ",
         "F ρ",
         "2-side",
@@ -194,7 +196,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         };
         let has_reference = reference.is_some();
         println!(
-            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>6} {:>8} {:>7.1} {:>7.3}  {}",
+            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>8} {:>7.1} {:>7.3}  {}",
             case.name,
             format!("{}/{}", score.found, score.reference),
             if has_reference {
@@ -210,6 +212,10 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
             fmt(score.centre_rms_px, 2),
             fmt(score.contact_recall, 2),
             fmt(score.contact_precision, 2),
+            fmt(score.contact_ceiling, 2),
+            score
+                .contact_gap_sd_px
+                .map_or("—".into(), |[r, o]| format!("{r:.1}/{o:.1}")),
             fmt(score.g2_spearman, 2),
             fmt(score.force_spearman, 2),
             fmt(score.two_sided, 2),

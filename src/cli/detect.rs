@@ -99,7 +99,9 @@ pub struct DetectArgs {
     /// a dark line at every contact.
     #[arg(long)]
     pub contact_darkness_max: Option<f64>,
-    /// Also require at least this G² near the contact point, (full scale)² per px².
+    /// Also require at least this G² on both disks' faces at the contact, (full scale)² per px²:
+    /// the mean over a patch a quarter of the disk's radius across, just inside its rim band on
+    /// the line of centres (contacts.csv's g2_i, g2_j).
     #[arg(long)]
     pub contact_g2_min: Option<f64>,
     /// Calibration file from `photonet calibrate`: force = (r^β Σ_c S_c^α − intercept)/slope,

@@ -116,8 +116,8 @@ pub struct ContactRule {
     /// The apparent gap between touching disks' outlines, pixels (see [`apparent_gap_px`]);
     /// `None` in the settings: measured on the disks found.
     pub gap_px: Option<f64>,
-    /// When set, a geometric contact also needs at least this G² (full scale² per px²) within
-    /// a fifth of the smaller radius of the contact point.
+    /// When set, a geometric contact also needs at least this [`face_g2`] (full scale² per
+    /// px²) on both disks, as PeGS asks of both sides.
     pub g2_min: Option<f64>,
     /// When set, a geometric contact must show no gap darker than this in the detection image
     /// (see [`gap_darkness`]).
@@ -195,13 +195,32 @@ pub struct Contact {
     pub x: f64,
     /// Contact point, pixels.
     pub y: f64,
-    /// G² of the stress image around the contact point.
-    pub g2: f64,
+    /// [`face_g2`] of the stress image on disk `i` and on disk `j`.
+    pub g2: [f64; 2],
     /// [`gap_darkness`] of the detection image at the contact.
     pub darkness: f64,
 }
 
-/// The contacts of `disks` by `rule`, the gaps read from `detect_on` and G² from `stress`. In a
+/// Radius of the patch of [`face_g2`], in radii of its disk.
+const FACE_PATCH_RADII: f64 = 0.25;
+
+/// The photoelastic evidence of a contact on one of its disks, (full scale)² per px²: the
+/// mean G² of the stress image over a patch of radius ρ = [`FACE_PATCH_RADII`] r inside the
+/// disk's face, centred on the line of centres at r − `rim_band_px` − ρ − 1 from its centre (the
+/// patch and the stencil's pixel of reach stop at the rim band, whose G² the rim makes rather
+/// than the stress). The fringes a
+/// load concentrates at the contact fill the patch; an unloaded contact leaves it as quiet as
+/// the rest of the face. `toward` is the unit vector to the other disk.
+pub fn face_g2(stress: &GreyImage, disk: Circle, toward: (f64, f64), rim_band_px: f64) -> f64 {
+    let rho = FACE_PATCH_RADII * disk.r;
+    let s = (disk.r - rim_band_px - rho - 1.0).max(0.0);
+    stress
+        .mean_g2_within(disk.x + s * toward.0, disk.y + s * toward.1, rho)
+        .unwrap_or(0.0)
+}
+
+/// The contacts of `disks` by `rule`, the gaps read from `detect_on` and the [`face_g2`] of
+/// both disks from `stress` (clear of its [`crate::stress::g2::rim_band_px`]). In a
 /// picture with `parallax` each pair's tolerance grows by both outlines' bulges along the line
 /// of centres (|**u**·**n**|/2 each): a mid-plane radius is known only to within which face's rim
 /// its rays caught.
@@ -214,6 +233,10 @@ pub fn contacts(
 ) -> Vec<Contact> {
     let levels = PictureLevels::measure(detect_on, disks);
     let circles: Vec<Circle> = disks.iter().map(|d| d.circle).collect();
+    let rim_band = crate::stress::g2::rim_band_px(
+        stress,
+        &circles.iter().map(|c| [c.x, c.y, c.r]).collect::<Vec<_>>(),
+    );
     let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
     let parallax = parallax.unwrap_or(Parallax::NONE);
     let gap = rule.gap_px.unwrap_or(0.0);
@@ -236,12 +259,15 @@ pub fn contacts(
     .filter_map(|(i, j)| {
         let (a, b) = (circles[i], circles[j]);
         let [x, y] = crate::layout::halfway([a.x, a.y, a.r], [b.x, b.y, b.r]);
-        let g2 = stress
-            .mean_g2_within(x, y, 0.2 * a.r.min(b.r))
-            .unwrap_or(0.0);
+        let d = (b.x - a.x).hypot(b.y - a.y);
+        let u = ((b.x - a.x) / d, (b.y - a.y) / d);
+        let g2 = [
+            face_g2(stress, a, u, rim_band),
+            face_g2(stress, b, (-u.0, -u.1), rim_band),
+        ];
         let darkness = gap_darkness(detect_on, a, b, x, y, levels);
         let dark = rule.darkness_max.is_some_and(|max| darkness > max);
-        let faint = rule.g2_min.is_some_and(|min| g2 < min);
+        let faint = rule.g2_min.is_some_and(|min| g2[0].min(g2[1]) < min);
         (!dark && !faint).then_some(Contact {
             i,
             j,
@@ -322,6 +348,46 @@ mod tests {
         assert_eq!(gap(&lattice(50.0, 20.0, 0.3)), 0.0);
         // Too few disks to tell.
         assert_eq!(gap(&lattice(50.0, 4.0, 0.3)[..6]), 0.0);
+    }
+
+    #[test]
+    fn face_evidence_sees_the_fringes_of_a_loaded_contact_and_not_the_rim() {
+        // A disk of radius 40 at (60, 60): a dark rim band 4 px wide (a steep edge all round)
+        // and, within 15 px of its right-hand contact point (100, 60), fringes of period 6 px.
+        let (w, h) = (120, 120);
+        let data = (0..w * h)
+            .map(|k| {
+                let (x, y) = ((k % w) as f64 + 0.5, (k / w) as f64 + 0.5);
+                let depth = 40.0 - (x - 60.0).hypot(y - 60.0);
+                let from_contact = (x - 100.0).hypot(y - 60.0);
+                let level = if depth < 0.0 {
+                    1.0
+                } else if depth < 4.0 {
+                    0.1
+                } else if from_contact < 15.0 {
+                    0.5 + 0.4 * (std::f64::consts::TAU * from_contact / 6.0).cos()
+                } else {
+                    0.5
+                };
+                level as f32
+            })
+            .collect();
+        let stress = GreyImage {
+            width: w,
+            height: h,
+            data,
+        };
+        let disk = Circle {
+            x: 60.0,
+            y: 60.0,
+            r: 40.0,
+        };
+        let loaded = face_g2(&stress, disk, (1.0, 0.0), 4.0);
+        let unloaded = face_g2(&stress, disk, (0.0, 1.0), 4.0);
+        assert!(loaded > 1e-3, "{loaded}");
+        assert!(unloaded < 1e-6, "{unloaded}");
+        // Without keeping clear of the rim band the quiet side picks up the rim's edge.
+        assert!(face_g2(&stress, disk, (0.0, 1.0), 0.0) > 1e-4);
     }
 
     #[test]
