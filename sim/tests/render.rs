@@ -458,14 +458,14 @@ fn a_white_light_photograph_shows_each_channels_fringes_and_leaves_the_grey_pict
             continue;
         }
         let n = 8.0 * f / (PI * d) * d * d / (d * d - 4.0 * y * y) / f_sigma;
-        let expected = w.disk(&cam.optics, n, false);
+        let expected = w.disk(&cam.optics, n, f64::INFINITY);
         for (c, plane) in [red, green, blue].iter().enumerate() {
             worst = worst.max((plane[row * width + col] as f64 - expected[c]).abs());
         }
     }
     assert!(worst < 1e-5, "largest deviation {worst}");
-    // Across the unloaded diameter's end, 1 px inside the rim, the outline passes 80%; a pixel
-    // past the rim shows the lamp through the polarizers.
+    // Across the unloaded diameter's end, 1.5 px inside the rim, the soft outline darkens the
+    // disk by its factor there; a pixel past the rim shows the lamp through the polarizers.
     let row = image.height / 2;
     let rim_col = (cam.margin * cam.px_per_d + 1.0) as usize;
     let inner_col = rim_col + 4;
@@ -492,7 +492,9 @@ fn a_white_light_photograph_shows_each_channels_fringes_and_leaves_the_grey_pict
             0.0,
         ),
     ) / f_sigma;
-    let expected_rim = w.disk(&cam.optics, n_rim, true)[1];
+    let depth = rim_col as f64 + 0.5 - cam.margin * cam.px_per_d;
+    let expected_rim = w.disk(&cam.optics, n_rim, depth)[1];
+    assert!(w.outline_factor(depth) < 1.0);
     assert!(
         (at_rim as f64 - expected_rim).abs() < 1e-5,
         "{at_rim} {expected_rim} {inside}"

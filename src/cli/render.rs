@@ -114,10 +114,11 @@ pub struct RenderArgs {
     #[arg(long, value_delimiter = ',', requires = "white_light",
           default_values_t = WHITE.tint)]
     pub tint: Vec<f64>,
-    /// White light: width of each disk's darker outline inside its rim, pixels.
+    /// White light: width of each disk's darker outline inside its rim, over which it fades
+    /// softly back to the disk's light, pixels.
     #[arg(long, requires = "white_light", default_value_t = WHITE.outline_px)]
     pub outline_px: f64,
-    /// White light: the fraction of the disk's light its outline passes.
+    /// White light: the fraction of the disk's light its outline passes at the rim.
     #[arg(long, requires = "white_light", default_value_t = WHITE.outline_level)]
     pub outline_level: f64,
     /// Seed of the noise; each frame mixes it with its path below the root.

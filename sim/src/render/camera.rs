@@ -403,7 +403,6 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
     let rim_glow = cam.rim_glow_px / s;
     let ss = optics.supersample;
     let weight = 1.0 / (ss * ss) as f64;
-    let outline = cam.white_light.map_or(0.0, |w| w.outline_px / s);
     let mut polar = vec![0f32; width * height];
     let mut bright = vec![0f32; width * height];
     // The white light's planes interleaved per pixel while drawn (one placeholder value per
@@ -441,7 +440,7 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
                                     pol += cam.rim_glow;
                                 }
                                 if let Some(w) = &cam.white_light {
-                                    let c = w.disk(&optics, order, from_rim < outline);
+                                    let c = w.disk(&optics, order, from_rim * s);
                                     (0..3).for_each(|i| colour[i] += c[i]);
                                 }
                             }
