@@ -653,6 +653,62 @@ mod tests {
         assert!((score.recall() - 0.25).abs() < 1e-12);
     }
 
+    /// A row of four touching disks (radius 40, 80 px apart) whose reference lists the outer
+    /// two pairs. Our three contacts carry evidence: the listed pairs 5e-4 and 3e-4 on their
+    /// weaker side, the unlisted middle pair 4e-4. Keeping the two strongest gives 1/2 both
+    /// ways, keeping all three 1 and 2/3: the best threshold reaches 2/3. The reference's radii
+    /// are 1 px short on the first two disks, so its gaps spread where ours do not.
+    #[test]
+    fn the_evidence_ceiling_is_the_best_threshold_and_gaps_spread_with_the_circles() {
+        let reference = Reference {
+            disks: [
+                (100.0, 100.0, 39.0),
+                (180.0, 100.0, 39.0),
+                (260.0, 100.0, 40.0),
+                (340.0, 100.0, 40.0),
+            ]
+            .iter()
+            .map(|&(x, y, r)| RefDisk {
+                x,
+                y,
+                r,
+                ..Default::default()
+            })
+            .collect(),
+            contacts: Some([(0, 1), (2, 3)].into_iter().collect()),
+            fringe: None,
+        };
+        let mut detected = frame(&[
+            (100.0, 100.0, 40.0),
+            (180.0, 100.0, 40.0),
+            (260.0, 100.0, 40.0),
+            (340.0, 100.0, 40.0),
+        ]);
+        for (i, j) in [(0, 1), (1, 2), (2, 3)] {
+            detected.contacts.push(i, j, 0.0, 0.0);
+        }
+        detected.contacts.extra = vec![
+            crate::frame::Column {
+                name: "g2_i".into(),
+                values: vec![5e-4, 4e-4, 9e-4],
+            },
+            crate::frame::Column {
+                name: "g2_j".into(),
+                values: vec![8e-4, 6e-4, 3e-4],
+            },
+        ];
+        let s = score(&reference, &detected);
+        assert_eq!(s.contact_recall, Some(1.0));
+        assert!((s.contact_precision.unwrap() - 2.0 / 3.0).abs() < 1e-12);
+        assert!((s.contact_ceiling.unwrap() - 2.0 / 3.0).abs() < 1e-12);
+        // Reference gaps +2 and 0 (spread 1), ours 0 and 0.
+        let [theirs, ours] = s.contact_gap_sd_px.unwrap();
+        assert!((theirs - 1.0).abs() < 1e-12 && ours.abs() < 1e-12);
+        // Without the evidence columns there is no ceiling.
+        detected.contacts.extra.clear();
+        assert_eq!(score(&reference, &detected).contact_ceiling, None);
+    }
+
     #[test]
     fn matching_takes_the_centre_and_radius_rules_and_removes_a_common_offset() {
         let reference = Reference {
