@@ -43,14 +43,21 @@ pub fn analyse(
     Ok(measure(found, stress, &settings.stress, describe))
 }
 
-/// The stress stage and the frame of what detection found.
+/// The stress stage and the frame of what detection found; `stress` is the stress picture
+/// `found` was read with (whose rim band it carries).
 pub fn measure(
     found: Found,
     stress: &GreyImage,
     settings: &StressSettings,
     describe: Map<String, Value>,
 ) -> Analysed {
-    let forces = stress::measure(stress, &found.layout(), &found.edges(), settings);
+    let forces = stress::measure(
+        stress,
+        &found.layout(),
+        &found.edges(),
+        found.rim_band_px,
+        settings,
+    );
     let frame = assemble(&found, &forces, describe);
     Analysed {
         found,
@@ -68,7 +75,7 @@ fn column(name: &str, values: Vec<f64>) -> Column {
 
 /// The frame of a detection with its forces: particles with `force` and the columns `g2`,
 /// `class`, `edge`, `support` (and `measure`, `saturated` when calibrated, `fitted` and
-/// `fit_rms` with optics); contacts with fn, ft and `cx`, `cy`, `g2`, `darkness`, `share_i`,
+/// `fit_rms` with optics); contacts with fn, ft and `cx`, `cy`, `g2_i`, `g2_j`, `darkness`, `share_i`,
 /// `share_j` (and `fn_i`, `fn_j`, each disk's own fit of fn, with optics); wall
 /// contacts; frame.json with `describe`, the area fraction, how contact forces were obtained
 /// and the rejected circles.

@@ -351,8 +351,9 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
             let m = matches[k].expect("between matched disks");
             [p.x[m], p.y[m], p.r[m]]
         });
+        use statrs::statistics::Statistics;
         contact_gap_sd_px =
-            (between.len() >= 2).then(|| [standard_deviation(&theirs), standard_deviation(&ours)]);
+            (between.len() >= 2).then(|| [theirs.population_std_dev(), ours.population_std_dev()]);
     }
     let g2_column = Column::find(&p.extra, "g2");
     let rank = |theirs: fn(&RefDisk) -> Option<f64>, ours: &[f64]| {
@@ -417,13 +418,6 @@ fn evidence_ceiling(
         best = best.max(recall.min(precision));
     }
     Some(best)
-}
-
-/// The population standard deviation of `values`.
-fn standard_deviation(values: &[f64]) -> f64 {
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
 }
 
 /// The median relative difference of the contacts' fn as fitted on either disk (`fn_i`,
@@ -602,6 +596,23 @@ mod tests {
         }
     }
 
+    /// A reference of disks (x, y, r) without contacts or material.
+    fn reference(disks: &[(f64, f64, f64)]) -> Reference {
+        Reference {
+            disks: disks
+                .iter()
+                .map(|&(x, y, r)| RefDisk {
+                    x,
+                    y,
+                    r,
+                    ..Default::default()
+                })
+                .collect(),
+            contacts: None,
+            fringe: None,
+        }
+    }
+
     /// Three disks in two frames: one keeps its track, two swap theirs, and a fourth is missed
     /// in the second frame.
     #[test]
@@ -661,22 +672,13 @@ mod tests {
     #[test]
     fn the_evidence_ceiling_is_the_best_threshold_and_gaps_spread_with_the_circles() {
         let reference = Reference {
-            disks: [
+            contacts: Some([(0, 1), (2, 3)].into_iter().collect()),
+            ..reference(&[
                 (100.0, 100.0, 39.0),
                 (180.0, 100.0, 39.0),
                 (260.0, 100.0, 40.0),
                 (340.0, 100.0, 40.0),
-            ]
-            .iter()
-            .map(|&(x, y, r)| RefDisk {
-                x,
-                y,
-                r,
-                ..Default::default()
-            })
-            .collect(),
-            contacts: Some([(0, 1), (2, 3)].into_iter().collect()),
-            fringe: None,
+            ])
         };
         let mut detected = frame(&[
             (100.0, 100.0, 40.0),
@@ -711,23 +713,11 @@ mod tests {
 
     #[test]
     fn matching_takes_the_centre_and_radius_rules_and_removes_a_common_offset() {
-        let reference = Reference {
-            disks: [
-                (100.0, 100.0, 40.0),
-                (200.0, 100.0, 40.0),
-                (300.0, 100.0, 40.0),
-            ]
-            .iter()
-            .map(|&(x, y, r)| RefDisk {
-                x,
-                y,
-                r,
-                ..Default::default()
-            })
-            .collect(),
-            contacts: None,
-            fringe: None,
-        };
+        let reference = reference(&[
+            (100.0, 100.0, 40.0),
+            (200.0, 100.0, 40.0),
+            (300.0, 100.0, 40.0),
+        ]);
         // Shifted by (3, −2): all within 0.25 r; the third's radius is 30% off; one extra disk.
         let detected = frame(&[
             (103.0, 98.0, 41.0),

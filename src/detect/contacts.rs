@@ -208,9 +208,8 @@ const FACE_PATCH_RADII: f64 = 0.25;
 /// mean G² of the stress image over a patch of radius ρ = [`FACE_PATCH_RADII`] r inside the
 /// disk's face, centred on the line of centres at r − `rim_band_px` − ρ − 1 from its centre (the
 /// patch and the stencil's pixel of reach stop at the rim band, whose G² the rim makes rather
-/// than the stress). The fringes a
-/// load concentrates at the contact fill the patch; an unloaded contact leaves it as quiet as
-/// the rest of the face. `toward` is the unit vector to the other disk.
+/// than the stress). The fringes a load concentrates at the contact fill the patch; an unloaded
+/// contact leaves it as quiet as the rest of the face. `toward` is the unit vector to the other disk.
 pub fn face_g2(stress: &GreyImage, disk: Circle, toward: (f64, f64), rim_band_px: f64) -> f64 {
     let rho = FACE_PATCH_RADII * disk.r;
     let s = (disk.r - rim_band_px - rho - 1.0).max(0.0);
@@ -220,7 +219,7 @@ pub fn face_g2(stress: &GreyImage, disk: Circle, toward: (f64, f64), rim_band_px
 }
 
 /// The contacts of `disks` by `rule`, the gaps read from `detect_on` and the [`face_g2`] of
-/// both disks from `stress` (clear of its [`crate::stress::g2::rim_band_px`]). In a
+/// both disks from `stress` (clear of its rim band, `rim_band_px`). In a
 /// picture with `parallax` each pair's tolerance grows by both outlines' bulges along the line
 /// of centres (|**u**·**n**|/2 each): a mid-plane radius is known only to within which face's rim
 /// its rays caught.
@@ -229,14 +228,11 @@ pub fn contacts(
     parallax: Option<Parallax>,
     detect_on: &GreyImage,
     stress: &GreyImage,
+    rim_band_px: f64,
     rule: ContactRule,
 ) -> Vec<Contact> {
     let levels = PictureLevels::measure(detect_on, disks);
     let circles: Vec<Circle> = disks.iter().map(|d| d.circle).collect();
-    let rim_band = crate::stress::g2::rim_band_px(
-        stress,
-        &circles.iter().map(|c| [c.x, c.y, c.r]).collect::<Vec<_>>(),
-    );
     let max_r = circles.iter().map(|c| c.r).fold(0.0, f64::max);
     let parallax = parallax.unwrap_or(Parallax::NONE);
     let gap = rule.gap_px.unwrap_or(0.0);
@@ -262,8 +258,8 @@ pub fn contacts(
         let d = (b.x - a.x).hypot(b.y - a.y);
         let u = ((b.x - a.x) / d, (b.y - a.y) / d);
         let g2 = [
-            face_g2(stress, a, u, rim_band),
-            face_g2(stress, b, (-u.0, -u.1), rim_band),
+            face_g2(stress, a, u, rim_band_px),
+            face_g2(stress, b, (-u.0, -u.1), rim_band_px),
         ];
         let darkness = gap_darkness(detect_on, a, b, x, y, levels);
         let dark = rule.darkness_max.is_some_and(|max| darkness > max);
@@ -420,7 +416,7 @@ mod tests {
             centre: [100.0, 100.0],
         };
         let pairs = |p: Option<Parallax>| -> Vec<(usize, usize)> {
-            contacts(&disks, p, &flat, &flat, rule)
+            contacts(&disks, p, &flat, &flat, 0.0, rule)
                 .iter()
                 .map(|c| (c.i, c.j))
                 .collect()

@@ -227,6 +227,9 @@ pub struct Found {
     pub foreground: Foreground,
     /// The contact rule applied.
     pub rule: ContactRule,
+    /// The stress picture's rim band ([`crate::stress::g2::rim_band_px`]), pixels: the contacts'
+    /// evidence keeps clear of it, and the stress stage may widen G²'s margin to it.
+    pub rim_band_px: f64,
 }
 
 impl Found {
@@ -371,11 +374,20 @@ pub fn find(
     {
         rule.darkness_max = Some(contacts::DEFAULT_DARKNESS_MAX);
     }
+    let rim_band_px = crate::stress::g2::rim_band_px(
+        stress,
+        &detection
+            .disks
+            .iter()
+            .map(|d| [d.circle.x, d.circle.y, d.circle.r])
+            .collect::<Vec<_>>(),
+    );
     let contacts = contacts::contacts(
         &detection.disks,
         detection.parallax,
         detect_on,
         stress,
+        rim_band_px,
         rule,
     );
     let domain = domain(&detection, settings.region);
@@ -388,6 +400,7 @@ pub fn find(
         picture: picture_kind,
         foreground,
         rule,
+        rim_band_px,
     })
 }
 

@@ -86,16 +86,16 @@ pub struct Forces {
 }
 
 /// Reads the forces of the disks and contacts of `layout` off `stress`; `edge[k]` says whether
-/// disk k is cut by the picture's edge (it is not fitted).
+/// disk k is cut by the picture's edge (it is not fitted); `rim_band_px` is the picture's rim
+/// band ([`g2::rim_band_px`] of `stress` about the layout's disks).
 pub fn measure(
     stress: &GreyImage,
     layout: &ContactLayout,
     edge: &[bool],
+    rim_band_px: f64,
     settings: &StressSettings,
 ) -> Forces {
-    let rim_band_px = settings
-        .widen_to_rim_band
-        .then(|| g2::rim_band_px(stress, &layout.disks));
+    let rim_band_px = settings.widen_to_rim_band.then_some(rim_band_px);
     let margin_px = settings.margin_px.max(rim_band_px.unwrap_or(0.0));
     let points = layout.points();
     let shares: Vec<Shares> = layout
