@@ -673,6 +673,52 @@ fn detect_without_optics_measures_them_on_the_picture_and_fits_the_forces() {
     let refused = tmp.path().join("refused");
     let out = detect(&["--fringe-value", "0", "--px-per-m", "2000"], &refused);
     assert_refused(&out, "--fringe-value", "must be > 0", &refused);
+
+    // `photonet look` draws the fitted frame back onto the picture's pixels: the rendering of
+    // the fits ranks the disks' G² as the picture does (0.89 measured; a flipped or shifted
+    // rendering ranks near 0), at the same levels.
+    let frame_dir = units.join("polar");
+    let look_dir = tmp.path().join("look");
+    let out = util::run(&[
+        "look",
+        frame_dir.to_str().unwrap(),
+        "--out",
+        look_dir.to_str().unwrap(),
+        "--crop",
+        "10,10,200,150",
+    ]);
+    assert!(out.status.success(), "{}", util::text(&out).1);
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(look_dir.join("look.json")).unwrap())
+            .unwrap();
+    let c = &record["comparison"];
+    assert!(c["g2_spearman"].as_f64().unwrap() > 0.8, "{c}");
+    let level = |side: &str, name: &str| c[side][name].as_f64().unwrap();
+    assert!((level("photo", "background") - level("rendering", "background")).abs() < 0.03);
+    let side_by_side = image::open(look_dir.join("look.png")).unwrap();
+    assert_eq!(
+        (side_by_side.width(), side_by_side.height()),
+        (2 * 190 + 8, 140)
+    );
+    // A frame whose forces were not fitted is refused, naming it and what to do.
+    let unfitted = tmp.path().join("unfitted");
+    std::fs::create_dir_all(&unfitted).unwrap();
+    for file in ["particles.csv", "contacts.csv", "walls.csv"] {
+        std::fs::copy(frame_dir.join(file), unfitted.join(file)).unwrap();
+    }
+    let mut meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(frame_dir.join("frame.json")).unwrap())
+            .unwrap();
+    meta.as_object_mut().unwrap().remove("fit_optics");
+    std::fs::write(unfitted.join("frame.json"), meta.to_string()).unwrap();
+    let none = tmp.path().join("none");
+    let out = util::run(&[
+        "look",
+        unfitted.to_str().unwrap(),
+        "--out",
+        none.to_str().unwrap(),
+    ]);
+    assert_refused(&out, "unfitted", "--fit-forces", &none);
 }
 
 #[test]

@@ -9,6 +9,7 @@ mod calibrate;
 mod demo;
 mod detect;
 mod discover;
+mod look;
 mod mission;
 mod output;
 mod progress;
@@ -43,6 +44,9 @@ pub enum Command {
     Detect(detect::DetectArgs),
     /// G² against the known forces of rendered images: linear range, saturation, calibration file.
     Calibrate(calibrate::CalibrateArgs),
+    /// A photo beside the renderer's picture of what `detect --fit-forces` read on it, with
+    /// figures of both: what the renderer lacks of the real photo.
+    Look(look::LookArgs),
     /// The image pipeline against rendered packings with known truth: detection, G², contacts.
     Validate(validate::ValidateArgs),
     /// The mission on a built-in default: simulate, photograph, read the pictures back and
@@ -81,6 +85,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render(args) => render::run(&args),
         Command::Detect(args) => detect::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
+        Command::Look(args) => look::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Demo(args) => demo::run(&args),
         Command::Study(args) => study::run(&args),

@@ -9,6 +9,7 @@
 //! the true radius; each true disk is matched at most once.
 
 pub mod ensemble;
+pub mod look;
 
 use crate::analysis::network::{Network, SideRule, SpanRule};
 use crate::analysis::sweep::{self, Levels};

@@ -503,7 +503,7 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
         polar,
         bright,
         white,
-        truth: truth(frame, x_min, y_max, s),
+        truth: in_pixels(frame, x_min, y_max, s),
     }
 }
 
@@ -513,8 +513,10 @@ const WHITE_LIGHT_SEEDS: u64 = 0x9e37_79b9_7f4a_7c15;
 
 /// The frame in pixel coordinates: x_px = (x − x_min)s, y_px = (y_max − y)s, r_px = r s. The y
 /// flip reverses the tangential forces' sign and swaps the names of the walls at y0 and y1 (the
-/// frame's top wall is the truth frame's `bottom`, its y0 side).
-fn truth(frame: &Frame, x_min: f64, y_max: f64, s: f64) -> Frame {
+/// frame's top wall is the truth frame's `bottom`, its y0 side). With x_min = 0 and s = 1 it is
+/// its own inverse: it turns a picture's frame (y down) of height y_max into one that
+/// [`render`], with one pixel per unit and no margin, draws back onto the same pixels.
+pub fn in_pixels(frame: &Frame, x_min: f64, y_max: f64, s: f64) -> Frame {
     let mut t = frame.clone();
     let p = &mut t.particles;
     for k in 0..p.len() {
