@@ -16,6 +16,7 @@ fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
         rho: validate::RHO,
         face_inset_px: 0.0,
         jpeg_quality: None,
+        texture: 0.0,
         pictures: Pictures::TwoPictures,
     };
     validate::run_case(&c, None).unwrap()
@@ -89,6 +90,7 @@ fn every_target_holds_on_jpeg_pictures_of_disks_whose_faces_show_inset() {
         rho: validate::RHO,
         face_inset_px: 1.0,
         jpeg_quality: Some(75),
+        texture: 0.0,
         pictures: Pictures::TwoPictures,
     };
     assert_geometry(&validate::run_case(&c, None).unwrap(), 0.15);
@@ -113,6 +115,7 @@ fn every_target_holds_on_a_white_light_photograph_of_a_light_field_polariscope()
         rho: validate::RHO,
         face_inset_px: 0.0,
         jpeg_quality: None,
+        texture: 0.0,
         pictures: Pictures::WhiteLight,
     };
     let m = validate::run_case(&c, None).unwrap();
@@ -812,6 +815,7 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
             rho: validate::RHO,
             face_inset_px: 0.0,
             jpeg_quality: None,
+            texture: 0.0,
             pictures,
         };
         let case = EnsembleCase {
@@ -901,6 +905,7 @@ fn an_ensemble_resumes_from_its_kept_packings_and_only_its_own() {
             rho: validate::RHO,
             face_inset_px: 0.0,
             jpeg_quality: None,
+            texture: 0.0,
             pictures: Pictures::TwoPictures,
         },
         sizes: vec![6, 8],
@@ -938,6 +943,7 @@ fn auto_picks_the_picture_model_that_finds_the_disks() {
         rho: validate::RHO,
         face_inset_px: 0.0,
         jpeg_quality: None,
+        texture: 0.0,
         pictures: Pictures::TwoPictures,
     };
     let truth = validate::packing(1.0, 12, validate::RHO, 3).unwrap();
@@ -984,6 +990,7 @@ fn a_dark_field_picture_with_bright_rims_is_read_alone() {
         rho: validate::RHO,
         face_inset_px: 0.0,
         jpeg_quality: None,
+        texture: 0.0,
         pictures: Pictures::TwoPictures,
     };
     let truth = validate::packing(1.0, 12, validate::RHO, 3).unwrap();
@@ -1039,6 +1046,7 @@ fn the_disks_sizes_are_estimated_when_none_are_given() {
             rho: validate::RHO,
             face_inset_px: 0.0,
             jpeg_quality: None,
+            texture: 0.0,
             pictures: Pictures::TwoPictures,
         };
         let truth = validate::packing(size_ratio, 12, validate::RHO, seed).unwrap();

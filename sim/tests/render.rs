@@ -516,3 +516,124 @@ fn a_white_light_photograph_shows_each_channels_fringes_and_leaves_the_grey_pict
     assert!(a.white.is_none());
     assert_eq!((a.polar, a.bright), (b.polar, b.bright));
 }
+
+#[test]
+fn a_texture_varies_the_disks_levels_by_its_amplitude_over_its_correlation_length() {
+    // An unloaded disk of radius 135 px at level I = 0.5 in a bright field, textured with
+    // a = 0.1 over ℓ = 3 px; ⟨ξ(x) ξ(x + r)⟩ = exp(−r²/(4ℓ²)) gives the central difference
+    // ((I(x + 1) − I(x − 1))/2)² the mean a² I² (1 − exp(−1/ℓ²))/2.
+    let (a, ell, level) = (0.1, 3.0, 0.5);
+    let base = ideal(300.0, 50.0);
+    let cam = Camera {
+        optics: Optics {
+            polariscope: Polariscope::BrightField,
+            intensity: level,
+            background: 0.3,
+            ..base.optics
+        },
+        texture: a,
+        texture_px: ell,
+        ..base
+    };
+    let image = render(&one_disk(1.0, 1.0, 0.0), &cam, 4);
+    let (w, centre, r) = (image.width, 300.0, 135.0);
+    let at = |col: usize, row: usize| image.polar[row * w + col] as f64;
+    let (mut levels, mut squares) = (Vec::new(), Vec::new());
+    for row in 1..image.height - 1 {
+        for col in 1..w - 1 {
+            let d = (col as f64 + 0.5 - centre).hypot(row as f64 + 0.5 - centre);
+            if d < 0.8 * r {
+                levels.push(at(col, row));
+                squares.push(((at(col + 1, row) - at(col - 1, row)) / 2.0).powi(2));
+            } else if d > r + 1.0 {
+                assert!(
+                    (at(col, row) - 0.3).abs() < 1e-6,
+                    "the texture stays inside the disks"
+                );
+            }
+        }
+    }
+    let n = levels.len() as f64;
+    let mean = levels.iter().sum::<f64>() / n;
+    let spread = (levels.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let gradient = squares.iter().sum::<f64>() / n;
+    let predicted = a * a * level * level * (1.0 - (-1.0 / (ell * ell)).exp()) / 2.0;
+    assert!((mean - level).abs() < 0.01, "mean level {mean}");
+    assert!((spread / (a * level) - 1.0).abs() < 0.2, "spread {spread}");
+    assert!(
+        (gradient / predicted - 1.0).abs() < 0.2,
+        "{gradient} against {predicted}"
+    );
+    // Without a texture the disk is flat.
+    let flat = render(
+        &one_disk(1.0, 1.0, 0.0),
+        &Camera {
+            texture: 0.0,
+            ..cam
+        },
+        4,
+    );
+    let c = 300 * w + 300;
+    assert_eq!(flat.polar[c], flat.polar[c + 7]);
+}
+
+#[test]
+fn with_parallax_white_light_shows_both_faces_and_the_side_wall_between_them_dark() {
+    // An unloaded disk of radius 90 px at (100, 100) px in a 400 × 200 px picture whose
+    // parallax centre is (300, 100): k = 0.05 offsets the faces by u = k (c − p₀) = (−10, 0) px,
+    // one face centred at (95, 100), the other at (105, 100).
+    let w = WhiteLight {
+        outline_px: 4.0,
+        ..WhiteLight::DEFAULT
+    };
+    let mut particles = Particles::default();
+    particles.push(0, 1.0, 1.0, 0.9, 0.0);
+    let frame = Frame {
+        meta: FrameMeta::new(
+            Source::Sim,
+            Units::Diameters,
+            Domain {
+                x0: 0.0,
+                y0: 0.0,
+                x1: 4.0,
+                y1: 2.0,
+            },
+        ),
+        particles,
+        contacts: Contacts::default(),
+        walls: None,
+    };
+    let base = ideal(100.0, 50.0);
+    let cam = Camera {
+        optics: Optics {
+            polariscope: Polariscope::BrightField,
+            background: 0.9,
+            intensity: 0.8,
+            ..base.optics
+        },
+        white_light: Some(w),
+        parallax: 0.05,
+        parallax_centre_px: Some([300.0, 100.0]),
+        ..base
+    };
+    let image = render(&frame, &cam, 1);
+    let green = &image.white.as_ref().expect("a white-light photograph")[1];
+    let at = |col: usize| green[100 * image.width + col] as f64;
+    let disk = w.disk(&cam.optics, 0.0, f64::INFINITY)[1];
+    let side = w.disk(&cam.optics, 0.0, 0.0)[1];
+    let lamp = w.background(&cam.optics)[1];
+    // Through both faces at the centre; at x = 182.5 (row 100's centre lies 0.5 px off the
+    // disk's) the outline of the nearer face's rim, that of the face at 95, which ends at 185.
+    assert!((at(100) - disk).abs() < 1e-5, "{} against {disk}", at(100));
+    let outline = w.outline_factor(90.0 - 87.5f64.hypot(0.5));
+    assert!((at(182) - outline * disk).abs() < 1e-5, "{}", at(182));
+    // Between the faces' rims on the right (185 < x < 195) and on the left (5 < x < 15): the
+    // side wall; beyond the silhouette, the lamp.
+    for col in [188, 192, 8, 12] {
+        assert!((at(col) - side).abs() < 1e-5, "column {col}: {}", at(col));
+    }
+    assert!((at(197) - lamp).abs() < 1e-5 && (at(3) - lamp).abs() < 1e-5);
+    // The polarized picture still shows the mid-plane: the disk ends at 190.
+    let polar = |col: usize| image.polar[100 * image.width + col] as f64;
+    assert!((polar(188) - polar(100)).abs() < 1e-5 && (polar(192) - 0.9).abs() < 1e-5);
+}

@@ -55,6 +55,7 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             rho: validate::RHO,
             face_inset_px: 0.0,
             jpeg_quality: None,
+            texture: 0.0,
             pictures: Pictures::TwoPictures,
         };
         let trial = validate::render_and_analyse(&frame, &case, 1, None)?;

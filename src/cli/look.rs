@@ -2,10 +2,11 @@
 //! `photonet detect --fit-forces` read on it, with the figures that tell the two apart.
 
 use super::output::OutputDir;
+use crate::detect::parallax::Parallax;
 use crate::frame::Frame;
 use crate::picture::{self, Channel};
 use crate::stress::inversion::Optics;
-use crate::validation::look::{self, Comparison};
+use crate::validation::look::{self, Comparison, Figures};
 use anyhow::{bail, Context};
 use clap::Args;
 use serde_json::{json, Value};
@@ -22,7 +23,9 @@ pub struct LookArgs {
     #[arg(long)]
     pub photo: Option<PathBuf>,
     /// Output folder: look.png (the photo, left, beside its rendering), rendering.png (the
-    /// rendering alone, on the photo's pixels) and look.json (the figures and the camera).
+    /// rendering alone, on the photo's pixels), textured.png (the rendering with the texture
+    /// that gives it the photo's G² in the quietest disks) and look.json (the figures and the
+    /// camera).
     #[arg(long, default_value = "look")]
     pub out: PathBuf,
     /// The part of the pictures look.png shows, pixels: x0,y0,x1,y1 (default: all of them).
@@ -36,6 +39,7 @@ struct Detected {
     stress_channel: Channel,
     optics: Optics,
     margin_px: f64,
+    parallax: Option<Parallax>,
 }
 
 /// Reads the photo's path, stress channel, fitted optics and G² margin from the frame's
@@ -55,6 +59,11 @@ fn detected(frame: &Frame, dir: &Path) -> anyhow::Result<Detected> {
             .with_context(|| format!("{}: frame.json's stress_channel", dir.display()))?,
         None => Channel::Gray,
     };
+    let parallax = match extra.get("detection").and_then(|d| d.get("parallax")) {
+        Some(p) => serde_json::from_value(p.clone())
+            .with_context(|| format!("{}: frame.json's parallax", dir.display()))?,
+        None => None,
+    };
     let Some(margin_px) = extra.get("g2_margin_px").and_then(Value::as_f64) else {
         bail!("{}: frame.json has no g2_margin_px", dir.display());
     };
@@ -66,6 +75,7 @@ fn detected(frame: &Frame, dir: &Path) -> anyhow::Result<Detected> {
         stress_channel,
         optics,
         margin_px,
+        parallax,
     })
 }
 
@@ -104,6 +114,7 @@ pub fn run(args: &LookArgs) -> anyhow::Result<()> {
         detected.stress_channel,
         detected.optics,
         detected.margin_px,
+        detected.parallax,
     )
     .with_context(|| format!("{} on {}", args.frame.display(), detected.photo.display()))?;
 
@@ -129,6 +140,7 @@ pub fn run(args: &LookArgs) -> anyhow::Result<()> {
         look::side_by_side(&shown, &drawn.picture, crop).into(),
     )?;
     save("rendering.png", drawn.picture)?;
+    save("textured.png", drawn.textured)?;
     let record = json!({
         "frame": args.frame.display().to_string(),
         "photo": detected.photo.display().to_string(),
@@ -145,6 +157,9 @@ pub fn run(args: &LookArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// One figure read off one picture's figures.
+type Reading = fn(&Figures) -> f64;
+
 /// The comparison as a small table.
 fn table(photo: &Path, c: &Comparison) -> String {
     let mut s = format!(
@@ -153,45 +168,31 @@ fn table(photo: &Path, c: &Comparison) -> String {
         c.disks,
         c.quiet_disks
     );
-    s += &format!("{:<28} {:>10} {:>10}\n", "", "photo", "rendering");
-    let rows = [
-        (
-            "level between disks",
-            c.photo.background,
-            c.rendering.background,
-        ),
-        (
-            "level in quiet disks",
-            c.photo.quiet_level,
-            c.rendering.quiet_level,
-        ),
-        (
-            "G² of quiet disks (×1e-4)",
-            1e4 * c.photo.quiet_g2,
-            1e4 * c.rendering.quiet_g2,
-        ),
-        (
-            "rim band of G², px",
-            c.photo.rim_band_px,
-            c.rendering.rim_band_px,
-        ),
-        (
-            "outline: level at the rim",
-            c.photo.outline_level,
-            c.rendering.outline_level,
-        ),
-        (
-            "outline: width, px",
-            c.photo.outline_px,
-            c.rendering.outline_px,
-        ),
+    s += &format!(
+        "{:<28} {:>10} {:>10} {:>10}\n",
+        "", "photo", "rendering", "textured"
+    );
+    let sides = [&c.photo, &c.rendering, &c.textured];
+    let rows: [(&str, Reading); 6] = [
+        ("level between disks", |f| f.background),
+        ("level in quiet disks", |f| f.quiet_level),
+        ("G² of quiet disks (×1e-4)", |f| 1e4 * f.quiet_g2),
+        ("rim band of G², px", |f| f.rim_band_px),
+        ("outline: level at the rim", |f| f.outline_level),
+        ("outline: width, px", |f| f.outline_px),
     ];
-    for (name, a, b) in rows {
-        s += &format!("{name:<28} {a:>10.3} {b:>10.3}\n");
+    for (name, value) in rows {
+        s += &format!(
+            "{name:<28} {:>10.3} {:>10.3} {:>10.3}\n",
+            value(sides[0]),
+            value(sides[1]),
+            value(sides[2])
+        );
     }
     s += &format!(
-        "disks' G², Spearman photo–rendering {:.3}; RMS level difference inside the disks {:.3}\n",
-        c.g2_spearman, c.rms_inside
+        "disks' G², Spearman photo–rendering {:.3}, textured–rendering {:.3} (texture a = {:.3}); \
+         RMS level difference inside the disks {:.3}\n",
+        c.g2_spearman, c.textured_g2_spearman, c.texture, c.rms_inside
     );
     s
 }

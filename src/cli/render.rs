@@ -121,6 +121,14 @@ pub struct RenderArgs {
     /// White light: the fraction of the disk's light its outline passes at the rim.
     #[arg(long, requires = "white_light", default_value_t = WHITE.outline_level)]
     pub outline_level: f64,
+    /// The disks' texture (scratches, mottling): every level inside a disk is multiplied by
+    /// 1 + a ξ, ξ a smooth Gaussian random field of unit variance; a, this (0: none).
+    #[arg(long, default_value_t = DEFAULT.texture)]
+    pub texture: f64,
+    /// The texture's correlation length, pixels (the standard deviation of the Gaussian that
+    /// smooths white noise into ξ).
+    #[arg(long, default_value_t = DEFAULT.texture_px)]
+    pub texture_px: f64,
     /// Seed of the noise; each frame mixes it with its path below the root.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -150,9 +158,12 @@ impl RenderArgs {
             color: self.color,
             margin: self.margin,
             parallax: self.parallax,
+            parallax_centre_px: None,
             face_inset_px: self.face_inset_px,
             rim_glow: self.rim_glow,
             rim_glow_px: self.rim_glow_px,
+            texture: self.texture,
+            texture_px: self.texture_px,
             white_light: match self.white_light {
                 true => Some(WhiteLight {
                     illuminant: three("--illuminant", &self.illuminant)?,

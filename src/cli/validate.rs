@@ -60,6 +60,11 @@ pub struct ValidateArgs {
     /// most cameras deliver them (default: lossless, at the camera's bit depth).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=100))]
     pub jpeg_quality: Option<u8>,
+    /// The disks' texture, as real disks' scratches and mottling show it: every level inside a
+    /// disk times 1 + a ξ, ξ a smooth Gaussian random field of unit variance (`photonet look`
+    /// measures a on a photo: 0.09–0.15 on the PeGS colour photos); a, this.
+    #[arg(long, default_value_t = 0.0)]
+    pub texture: f64,
     /// G² margin, pixels (default: `photonet detect`'s, 2.5% of the diameter, at least 1 px).
     #[arg(long)]
     pub margin_px: Option<f64>,
@@ -72,6 +77,18 @@ pub struct ValidateArgs {
     /// Also write every figure to this JSON file.
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+/// The folder of a case below --keep: px40_q1.4_fringes1.5, with _texture0.1 when textured.
+fn kept_name(case: &Case) -> String {
+    let name = format!(
+        "px{}_q{}_fringes{}",
+        case.px_per_d, case.size_ratio, case.fringes
+    );
+    match case.texture {
+        t if t > 0.0 => format!("{name}_texture{t}"),
+        _ => name,
+    }
 }
 
 /// Runs every case and prints the report; fails when a case misses a target.
@@ -105,6 +122,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
                     rho: args.rho,
                     face_inset_px: args.face_inset_px,
                     jpeg_quality: args.jpeg_quality,
+                    texture: args.texture,
                     pictures: args.pictures,
                 })
             })
@@ -125,12 +143,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     let results: Vec<Metrics> = cases
         .par_iter()
         .map(|c| {
-            let keep = args.keep.as_ref().map(|k| {
-                k.join(format!(
-                    "px{}_q{}_fringes{}",
-                    c.px_per_d, c.size_ratio, c.fringes
-                ))
-            });
+            let keep = args.keep.as_ref().map(|k| k.join(kept_name(c)));
             validate::run_case(c, keep.as_deref())
                 .with_context(|| format!("case {} px/d, size ratio {}", c.px_per_d, c.size_ratio))
         })
@@ -225,12 +238,7 @@ fn run_ensembles(args: &ValidateArgs, cases: &[Case]) -> anyhow::Result<()> {
             look: *case,
             sizes: args.sizes.clone(),
             realizations: args.realizations,
-            keep: args.keep.as_ref().map(|k| {
-                k.join(format!(
-                    "px{}_q{}_fringes{}",
-                    case.px_per_d, case.size_ratio, case.fringes
-                ))
-            }),
+            keep: args.keep.as_ref().map(|k| k.join(kept_name(case))),
         };
         let m = ensemble::run_ensemble(&ensemble_case, &|| bar.inc(1)).with_context(|| {
             format!(

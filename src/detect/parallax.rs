@@ -13,10 +13,10 @@ use super::refine;
 use crate::picture::GreyImage;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The offset between a disk's near and far faces: **u** = k (**c** − **p**₀) pixels.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Parallax {
     /// k: pixels of offset per pixel of distance from the principal point (t/H).
     pub per_px: f64,

@@ -5,6 +5,7 @@
 //! the same figures: the levels, the texture of the quietest disks, the rim band and each
 //! disk's G².
 
+use crate::detect::parallax::Parallax;
 use crate::frame::{Domain, Frame};
 use crate::picture::{self, Channel, GreyImage};
 use crate::stress::calibration::spearman;
@@ -88,6 +89,13 @@ pub struct Comparison {
     pub g2_spearman: f64,
     /// Root-mean-square difference of the levels within r − margin of the centres.
     pub rms_inside: f64,
+    /// a of [`Camera::texture`] that gives the rendering the photo's G² in the quietest disks.
+    pub texture: f64,
+    /// The figures of the rendering with that texture.
+    pub textured: Figures,
+    /// Spearman rank correlation of the disks' G², the textured rendering against the plain
+    /// one: what the texture alone leaves of a G² ranking of the same forces.
+    pub textured_g2_spearman: f64,
 }
 
 /// A rendering of a photo's frame on the photo's pixels.
@@ -95,7 +103,9 @@ pub struct Look {
     /// The rendering as a camera delivers it (8 bits; RGB for a colour photo read as its
     /// luminance, otherwise grey).
     pub picture: image::DynamicImage,
-    /// The camera it was drawn with.
+    /// The rendering with the photo's texture ([`Comparison::texture`]).
+    pub textured: image::DynamicImage,
+    /// The camera it was drawn with (without the texture).
     pub camera: Camera,
     /// The figures of both.
     pub comparison: Comparison,
@@ -113,10 +123,11 @@ pub fn is_colour(photo: &image::DynamicImage) -> bool {
 
 /// Draws `frame` (pixel units, y down, as `photonet detect` writes it; its contact forces
 /// fitted with `optics`, forces in f_σ × px) onto the pixels of `photo`, whose stress picture
-/// is `stress_channel` and whose G² was read within r − `margin_px`, and compares the two.
+/// is `stress_channel`, whose G² was read within r − `margin_px` and whose disks showed
+/// `parallax` (if any), and compares the two.
 ///
-/// The camera is the renderer's with the measured optics, one pixel per length unit, no
-/// lighting gradient and its default noise. A colour photo read as its luminance is drawn in
+/// The camera is the renderer's with the measured optics and parallax, one pixel per length
+/// unit, no lighting gradient and its default noise. A colour photo read as its luminance is drawn in
 /// white light ([`photonet_sim::render::white_light`]) with S_c, the lamp's level in channel c,
 /// the photo's median between the disks over I_bg, and T_c, the disks' tint, the quietest
 /// disks' median over S_c times the unloaded level (I_leak + I₀ in a light field, I_leak in a
@@ -127,6 +138,7 @@ pub fn look(
     stress_channel: Channel,
     optics: Optics,
     margin_px: f64,
+    parallax: Option<Parallax>,
 ) -> Result<Look, LookError> {
     let (width, height) = (photo.width(), photo.height());
     let p = &frame.particles;
@@ -166,6 +178,8 @@ pub fn look(
         lighting_gradient: 0.0,
         margin: 0.0,
         white_light,
+        parallax: parallax.map_or(0.0, |p| p.per_px),
+        parallax_centre_px: parallax.map(|p| p.centre),
         ..Camera::DEFAULT
     };
     camera.check().map_err(|e| LookError::Camera(e.0))?;
@@ -179,31 +193,69 @@ pub fn look(
     // The renderer's frames have y up: flipped about the photo's height, the disks land on
     // their own pixels.
     let drawn = camera::in_pixels(&drawn, 0.0, height as f64, 1.0);
-    let rendered = camera::render(&drawn, &camera, 1);
-    let picture = match &rendered.white {
-        Some([red, green, blue]) => {
-            super::colour_photograph([red, green, blue], (rendered.width, rendered.height), None)
-        }
-        None => image::DynamicImage::ImageLuma8(
-            super::quantize(rendered.polar, rendered.width, rendered.height, 8).to_luma8(),
-        ),
+    let draw = |camera: &Camera| {
+        let rendered = camera::render(&drawn, camera, 1);
+        let picture = match &rendered.white {
+            Some([red, green, blue]) => super::colour_photograph(
+                [red, green, blue],
+                (rendered.width, rendered.height),
+                None,
+            ),
+            None => image::DynamicImage::ImageLuma8(
+                super::quantize(rendered.polar, rendered.width, rendered.height, 8).to_luma8(),
+            ),
+        };
+        let stress = picture::channel(&picture, stress_channel);
+        (picture, stress)
     };
-    let rendered_stress = picture::channel(&picture, stress_channel);
+    let (picture, rendered_stress) = draw(&camera);
+    let rendering = figures(&rendered_stress, &disks, quiet, margin_px);
+    // The texture that gives the rendering the photo's G² in its quietest disks: a first guess
+    // from the field's G² per a² I², then one correction for the blur and the quantization.
+    let target = photo_figures.quiet_g2 - rendering.quiet_g2;
+    let mut textured_camera = camera;
+    if target > 0.0 {
+        let per_amplitude = texture_g2(camera.texture_px) * photo_figures.quiet_level.powi(2);
+        textured_camera.texture = (target / per_amplitude.max(1e-12)).sqrt();
+        let (_, trial) = draw(&textured_camera);
+        let reached = figures(&trial, &disks, quiet, margin_px).quiet_g2 - rendering.quiet_g2;
+        if reached > 0.0 {
+            textured_camera.texture *= (target / reached).sqrt();
+        }
+    }
+    let (textured, textured_stress) = draw(&textured_camera);
     let comparison = Comparison {
         disks: whole.len(),
         quiet_disks: quiet.len(),
-        rendering: figures(&rendered_stress, &disks, quiet, margin_px),
         photo: photo_figures,
         g2_spearman: g2_rank(&photo_stress, &rendered_stress, &disks, &whole, margin_px),
         rms_inside: rms_inside(&photo_stress, &rendered_stress, &disks, &whole, margin_px),
+        rendering,
+        texture: textured_camera.texture,
+        textured: figures(&textured_stress, &disks, quiet, margin_px),
+        textured_g2_spearman: g2_rank(
+            &textured_stress,
+            &rendered_stress,
+            &disks,
+            &whole,
+            margin_px,
+        ),
     };
     Ok(Look {
         picture,
+        textured,
         camera,
         comparison,
     })
 }
 
+/// The stencil's mean G² of a texture ξ of correlation length ℓ (`correlation_px`) per a² I²:
+/// with ⟨ξ(x) ξ(x + r)⟩ = exp(−r²/(4ℓ²)), each axis term ((ξ(x+1) − ξ(x−1))/2)² averages
+/// (1 − e^(−1/ℓ²))/2 and each diagonal one (1 − e^(−2/ℓ²))/4, and G² is the mean of the four.
+fn texture_g2(correlation_px: f64) -> f64 {
+    let l2 = correlation_px * correlation_px;
+    0.25 * (1.0 - (-1.0 / l2).exp()) + 0.125 * (1.0 - (-2.0 / l2).exp())
+}
 /// The white-light colours of a colour photo (see [`look`]).
 fn white_light_of(
     photo: &image::DynamicImage,
@@ -473,6 +525,7 @@ mod tests {
             Channel::Gray,
             optics(Polariscope::DarkField),
             2.0,
+            None,
         )
         .expect("the frame lies on the picture");
         let again = look(
@@ -481,6 +534,7 @@ mod tests {
             Channel::Gray,
             optics(Polariscope::DarkField),
             2.0,
+            None,
         )
         .expect("the frame lies on the picture");
         let c = &again.comparison;
@@ -517,6 +571,7 @@ mod tests {
             Channel::Gray,
             optics(Polariscope::BrightField),
             2.0,
+            None,
         )
         .expect("the frame lies on the picture");
         let white = drawn
@@ -591,6 +646,7 @@ mod tests {
             Channel::Gray,
             optics(Polariscope::DarkField),
             2.0,
+            None,
         );
         assert!(matches!(refused, Err(LookError::Mismatch { .. })));
     }

@@ -129,6 +129,13 @@ pub struct Case {
     /// How the pictures reach the pipeline (left out of the JSON for two pictures).
     #[serde(skip_serializing_if = "Pictures::is_two_pictures")]
     pub pictures: Pictures,
+    /// The disks' texture, a of [`Camera::texture`] (left out of the JSON when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub texture: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// How well the pipeline did on one case.
@@ -214,6 +221,7 @@ fn look_camera(case: &Case) -> Camera {
     let base = Camera {
         px_per_d: case.px_per_d,
         face_inset_px: case.face_inset_px,
+        texture: case.texture,
         ..Camera::DEFAULT
     };
     match case.pictures {

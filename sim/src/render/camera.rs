@@ -38,13 +38,19 @@ pub struct Camera {
     /// Margin around the domain, frame length units.
     pub margin: f64,
     /// Parallax of a lens that is not telecentric, k = t/H (disk thickness over the camera's
-    /// height): a disk's faces appear offset by **u** = k (**c** − **p**₀), **p**₀ the picture's
-    /// centre, about its mid-plane at **c**. The bright-field image shows the disk's silhouette,
-    /// the convex hull of both faces, with each face's edge a dark line [`FACE_EDGE_PX`] wide
-    /// (it refracts the light away), so that neighbours whose silhouettes overlap stay apart;
-    /// the polarized image shows the mid-plane (0: telecentric).
+    /// height): a disk's faces appear offset by **u** = k (**c** − **p**₀), **p**₀ the
+    /// parallax's centre ([`Camera::parallax_centre_px`]), about its mid-plane at **c**. The
+    /// bright-field image shows the disk's silhouette, the convex hull of both faces, with each
+    /// face's edge a dark line [`FACE_EDGE_PX`] wide (it refracts the light away), so that
+    /// neighbours whose silhouettes overlap stay apart; the polarized image shows the
+    /// mid-plane; the white-light photograph shows the disk where the light crosses both
+    /// faces, its outline below the nearer face's rim, and the rest of its silhouette as dark
+    /// as the outline at the rim (the side wall refracts the light away). 0: telecentric.
     #[serde(default)]
     pub parallax: f64,
+    /// **p**₀ of the parallax, pixels (x right, y down; `None`: the picture's centre).
+    #[serde(default)]
+    pub parallax_centre_px: Option<[f64; 2]>,
     /// Bright-field image: each disk's face shows inset from its edge by this, pixels (light
     /// meeting the disk's side near its rim, a chamfer or a rough cut, is refracted away), so
     /// that touching disks show a dark line twice this wide between them (0: faces reach the
@@ -63,6 +69,20 @@ pub struct Camera {
     /// none).
     #[serde(default)]
     pub white_light: Option<WhiteLight>,
+    /// The disks' texture (scratches, mottling, dust on the material): every level inside a
+    /// disk, in each picture, is multiplied by 1 + a ξ, ξ a Gaussian random field of zero mean
+    /// and unit variance correlated over [`Camera::texture_px`], a this amplitude (0: none).
+    /// For a level I it adds G² = ½ a² I² ⟨|∇ξ|²⟩ = ½ a² I² / ℓ² to a disk.
+    #[serde(default)]
+    pub texture: f64,
+    /// ℓ, the texture's correlation length: ξ is white noise blurred by a Gaussian of this
+    /// standard deviation, so that ⟨ξ(x) ξ(x + r)⟩ = exp(−r²/(4ℓ²)); pixels.
+    #[serde(default = "default_texture_px")]
+    pub texture_px: f64,
+}
+
+fn default_texture_px() -> f64 {
+    Camera::DEFAULT.texture_px
 }
 
 impl Default for Camera {
@@ -95,10 +115,13 @@ impl Camera {
         color: false,
         margin: 0.5,
         parallax: 0.0,
+        parallax_centre_px: None,
         face_inset_px: 0.0,
         rim_glow: 0.0,
         rim_glow_px: 2.0,
         white_light: None,
+        texture: 0.0,
+        texture_px: 2.0,
     };
 
     /// The optics with the fringe value per pixel (force per pixel, stresses in pixels), as
@@ -143,6 +166,7 @@ impl Camera {
             ("parallax", self.parallax),
             ("face-inset-px", self.face_inset_px),
             ("rim-glow-px", self.rim_glow_px),
+            ("texture", self.texture),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
                 return Err(format!("{name} = {v}: must be ≥ 0"));
@@ -150,6 +174,12 @@ impl Camera {
         }
         if let Some(w) = &self.white_light {
             w.check()?;
+        }
+        if !(self.texture_px >= 0.5 && self.texture_px <= 50.0) {
+            return Err(format!(
+                "texture-px = {}: must lie in [0.5, 50] pixels",
+                self.texture_px
+            ));
         }
         if self.face_inset_px >= 0.25 * self.px_per_d {
             return Err(format!(
@@ -363,18 +393,53 @@ impl DiskGrid {
     }
 }
 
+/// What white light meets at a point of a picture with parallax.
+enum Faces {
+    /// Both faces of disk k, the given depth (frame units) below the nearer face's rim: the
+    /// light crosses the disk.
+    Through(usize, f64),
+    /// Disk k's silhouette but not both faces: its side wall refracts the light away.
+    Side,
+    /// No disk.
+    Outside,
+}
+
+impl DiskGrid {
+    /// What white light meets at (x, y) with the disks' faces at **c** ± **u**/2, **u** =
+    /// k (**c** − `centre`) ([`Camera::parallax`]).
+    fn faces(&self, frame: &Frame, (x, y): (f64, f64), lens: (f64, [f64; 2])) -> Faces {
+        let p = &frame.particles;
+        let (k, centre) = lens;
+        for i in self.near(x, y) {
+            let half = [
+                0.5 * k * (p.x[i] - centre[0]),
+                0.5 * k * (p.y[i] - centre[1]),
+            ];
+            let (dx, dy) = (x - p.x[i], y - p.y[i]);
+            let far = (dx - half[0])
+                .hypot(dy - half[1])
+                .max((dx + half[0]).hypot(dy + half[1]));
+            if far < p.r[i] {
+                return Faces::Through(i, p.r[i] - far);
+            }
+        }
+        if self.in_silhouette(frame, (x, y), lens, 0.0, 0.0) {
+            Faces::Side
+        } else {
+            Faces::Outside
+        }
+    }
+}
+
 /// Bytes a rendering of `domain` allocates: about 24 per pixel (the polarized and bright-field
 /// images as f32, their quantised copies, the colour image and the encoder's buffers; 12
-/// measured at 16 Mpx without colour), and 24 more for a white-light photograph's three planes
-/// and their copies.
+/// measured at 16 Mpx without colour), 24 more for a white-light photograph's three planes
+/// and their copies, and 8 for a texture field and its blur.
 pub fn memory_bytes(domain: &Domain, cam: &Camera) -> f64 {
     let side = |len: f64| (len + 2.0 * cam.margin) * cam.px_per_d + 1.0;
-    let per_pixel = if cam.white_light.is_some() {
-        48.0
-    } else {
-        24.0
-    };
-    per_pixel * side(domain.width()) * side(domain.height())
+    let white = if cam.white_light.is_some() { 24.0 } else { 0.0 };
+    let texture = if cam.texture > 0.0 { 8.0 } else { 0.0 };
+    (24.0 + white + texture) * side(domain.width()) * side(domain.height())
 }
 
 /// The image's extent in frame coordinates: (x_min, y_max, width px, height px).
@@ -392,11 +457,12 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
     let s = cam.px_per_d;
     let disks: Vec<_> = loads(frame).iter().map(|d| d.prepare()).collect();
     // The picture's centre, frame units, and the farthest a silhouette reaches past its disk.
-    let centre = [
-        x_min + 0.5 * width as f64 / s,
-        y_max - 0.5 * height as f64 / s,
-    ];
-    let reach = 0.5 * cam.parallax * (0.5 * width as f64 / s).hypot(0.5 * height as f64 / s);
+    let [cx, cy] = cam
+        .parallax_centre_px
+        .unwrap_or([0.5 * width as f64, 0.5 * height as f64]);
+    let centre = [x_min + cx / s, y_max - cy / s];
+    let farthest = cx.max(width as f64 - cx).hypot(cy.max(height as f64 - cy));
+    let reach = 0.5 * cam.parallax * farthest / s;
     let grid = DiskGrid::new(frame, reach);
     let optics = cam.optics;
     let r_min = optics.contact_blur_px / s;
@@ -413,6 +479,8 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
         1
     };
     let mut white = vec![0f32; white_row_len * height];
+    let texture = (cam.texture > 0.0)
+        .then(|| texture_field(width, height, cam.texture_px, seed ^ TEXTURE_SEEDS));
     polar
         .par_chunks_mut(width)
         .zip(bright.par_chunks_mut(width))
@@ -420,6 +488,9 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
         .enumerate()
         .for_each(|(row, ((polar_row, bright_row), white_row))| {
             for col in 0..width {
+                let textured = texture.as_ref().map_or(1.0, |t| {
+                    (1.0 + cam.texture * t[row * width + col] as f64).max(0.0)
+                });
                 let (mut pol, mut bri) = (0.0, 0.0);
                 let mut colour = [0.0; 3];
                 for a in 0..ss {
@@ -428,29 +499,47 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
                         let py = row as f64 + (a as f64 + 0.5) / ss as f64;
                         let (x, y) = (x_min + px / s, y_max - py / s);
                         let inside = grid.find(frame, x, y);
-                        match inside {
-                            Some(k) => {
-                                let p = &frame.particles;
-                                let (dx, dy) = (x - p.x[k], y - p.y[k]);
-                                let stress = disks[k].stress([dx, dy], r_min);
-                                let order = optics.fringe_order(principal_difference(stress));
-                                pol += optics.level(order);
-                                let from_rim = p.r[k] - dx.hypot(dy);
-                                if from_rim < rim_glow {
-                                    pol += cam.rim_glow;
-                                }
-                                if let Some(w) = &cam.white_light {
-                                    let c = w.disk(&optics, order, from_rim * s);
-                                    (0..3).for_each(|i| colour[i] += c[i]);
-                                }
+                        let p = &frame.particles;
+                        let order_at = |k: usize| {
+                            let (dx, dy) = (x - p.x[k], y - p.y[k]);
+                            optics.fringe_order(principal_difference(
+                                disks[k].stress([dx, dy], r_min),
+                            ))
+                        };
+                        let mid_plane = inside
+                            .map(|k| (k, order_at(k), p.r[k] - (x - p.x[k]).hypot(y - p.y[k])));
+                        pol += match mid_plane {
+                            Some((_, order, from_rim)) => {
+                                let glow = if from_rim < rim_glow {
+                                    cam.rim_glow
+                                } else {
+                                    0.0
+                                };
+                                textured * (optics.level(order) + glow)
                             }
-                            None => {
-                                pol += optics.background;
-                                if let Some(w) = &cam.white_light {
-                                    let c = w.background(&optics);
-                                    (0..3).for_each(|i| colour[i] += c[i]);
+                            None => optics.background,
+                        };
+                        if let Some(w) = &cam.white_light {
+                            let seen = if cam.parallax > 0.0 {
+                                grid.faces(frame, (x, y), (cam.parallax, centre))
+                            } else {
+                                match mid_plane {
+                                    Some((k, _, from_rim)) => Faces::Through(k, from_rim),
+                                    None => Faces::Outside,
                                 }
-                            }
+                            };
+                            let c = match seen {
+                                Faces::Through(k, depth) => {
+                                    let order = match mid_plane {
+                                        Some((m, order, _)) if m == k => order,
+                                        _ => order_at(k),
+                                    };
+                                    w.disk(&optics, order, depth * s).map(|v| textured * v)
+                                }
+                                Faces::Side => w.disk(&optics, 0.0, 0.0).map(|v| textured * v),
+                                Faces::Outside => w.background(&optics),
+                            };
+                            (0..3).for_each(|i| colour[i] += c[i]);
                         }
                         let lit = if cam.parallax > 0.0 || cam.face_inset_px > 0.0 {
                             let edge = if cam.parallax > 0.0 {
@@ -463,7 +552,11 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
                         } else {
                             inside.is_some()
                         };
-                        bri += if lit { cam.disk_level } else { cam.gap_level };
+                        bri += if lit {
+                            textured * cam.disk_level
+                        } else {
+                            cam.gap_level
+                        };
                     }
                 }
                 let light = 1.0
@@ -505,6 +598,39 @@ pub fn render(frame: &Frame, cam: &Camera, seed: u64) -> Rendered {
         white,
         truth: in_pixels(frame, x_min, y_max, s),
     }
+}
+
+/// Mixed into the seed of the texture, so that it draws apart from the pictures' noise.
+const TEXTURE_SEEDS: u64 = 0x5851_f42d_4c95_7f2d;
+
+/// ξ of [`Camera::texture`] over the picture's pixels: white Gaussian noise blurred by a
+/// Gaussian of standard deviation `correlation_px` and scaled to unit variance over the picture.
+fn texture_field(width: usize, height: usize, correlation_px: f64, seed: u64) -> Vec<f32> {
+    let mut field = vec![0f32; width * height];
+    field
+        .par_chunks_mut(width)
+        .enumerate()
+        .for_each(|(row, line)| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(row as u64);
+            for v in line.iter_mut() {
+                let g: f64 = StandardNormal.sample(&mut rng);
+                *v = g as f32;
+            }
+        });
+    blur(&mut field, width, height, correlation_px);
+    let n = field.len() as f64;
+    let mean = field.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
+    let var = field
+        .iter()
+        .map(|&v| (f64::from(v) - mean).powi(2))
+        .sum::<f64>()
+        / n;
+    let scale = if var > 0.0 { 1.0 / var.sqrt() } else { 0.0 };
+    field
+        .iter_mut()
+        .for_each(|v| *v = ((f64::from(*v) - mean) * scale) as f32);
+    field
 }
 
 /// Mixed into the seed of the white light's noise, so that its planes draw apart from the grey
