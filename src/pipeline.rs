@@ -66,6 +66,26 @@ pub fn measure(
     }
 }
 
+/// Adds the particles' column `g2_chroma`: each disk's mean G² within r − the G² margin on
+/// `chroma`, a chromaticity picture ([`crate::picture::chromaticity`]) of the same photo, which
+/// its disks' texture and the lighting do not reach.
+pub fn add_chromatic_g2(analysed: &mut Analysed, chroma: &GreyImage) {
+    let p = &analysed.frame.particles;
+    let margin = analysed.forces.margin_px;
+    let values = (0..p.len())
+        .map(|k| {
+            chroma
+                .mean_g2_within(p.x[k], p.y[k], p.r[k] - margin)
+                .unwrap_or(0.0)
+        })
+        .collect();
+    analysed
+        .frame
+        .particles
+        .extra
+        .push(column("g2_chroma", values));
+}
+
 fn column(name: &str, values: Vec<f64>) -> Column {
     Column {
         name: name.to_string(),

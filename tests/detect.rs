@@ -258,6 +258,10 @@ fn detect_writes_frames_that_analyze_reads_from_grey_colour_and_tiff_pictures() 
     ]);
     assert!(out.status.success(), "{}", util::text(&out).1);
     assert_eq!(frame_particles(&out_dir.join("color")), truth);
+    // A colour picture's disks also get their G² on the green chromaticity; a grey one's not.
+    let has_chroma = |dir: &Path| rows(&dir.join("particles.csv"))[0].contains_key("g2_chroma");
+    assert!(has_chroma(&out_dir.join("color")));
+    assert!(!has_chroma(&frame));
 
     // The 16-bit bright-field picture as TIFF, and as an 8-bit JPEG.
     let tiff = tmp.path().join("tiff");

@@ -73,7 +73,10 @@ pub struct RefDisk {
     pub id: Option<i64>,
     /// The reference's G² (PeGS `g2`).
     pub g2: Option<f64>,
-    /// The reference's fitted force (PeGS `f`, in `_solved_` files).
+    /// The reference's fitted total force: for PeGS the sum of the magnitudes of the disk's
+    /// fitted contact forces (`force_N` of its `_contacts.csv`, walls included), where the file
+    /// gives them. Not PeGS's `f` column: in the development set's files `f` is `g2` times one
+    /// constant per file, its G² calibration.
     pub force: Option<f64>,
 }
 
@@ -146,7 +149,7 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
         [&case.x_col, &case.y_col, &case.r_col].map(|spec| column(spec, &header, &path));
     let (x, y, r) = (x?, y?, r?);
     let named = |name: &str| header.iter().position(|h| h == name);
-    let (id, g2, f) = (named("id"), named("g2"), named("f"));
+    let (id, g2) = (named("id"), named("g2"));
     let (fsigma, radius_m) = (named("fsigma"), named("rm_m"));
     let mut fringe_values = Vec::new();
     let mut scales = Vec::new();
@@ -173,7 +176,7 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
             r: at(r)?,
             id: optional(id).map(|v| v as i64),
             g2: optional(g2),
-            force: optional(f).filter(|_| case.reference.contains("_solved_")),
+            force: None,
         });
     }
     let contacts = if case.reference_kind == "pegs" {
@@ -183,7 +186,11 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
                 .unwrap_or_default()
                 .replace("_particles.csv", "_contacts.csv"),
         );
-        Some(read_pegs_contacts(&contacts_path, &disks)?)
+        let (contacts, totals) = read_pegs_contacts(&contacts_path, &disks)?;
+        for (disk, total) in disks.iter_mut().zip(totals) {
+            disk.force = total;
+        }
+        Some(contacts)
     } else {
         None
     };
@@ -200,29 +207,51 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
     }))
 }
 
-/// PeGS's neighbour list: `id, neighbour, …`, a negative neighbour being a wall.
+/// Each reference disk's fitted total force, where the reference gives one.
+type FittedTotals = Vec<Option<f64>>;
+
+/// PeGS's neighbour list (`id, neighbour, …`, a negative neighbour being a wall) as contacts
+/// between reference disks, and each disk's fitted total force ([`RefDisk::force`]).
 fn read_pegs_contacts(
     path: &Path,
     disks: &[RefDisk],
-) -> Result<HashSet<(usize, usize)>, PhotoError> {
+) -> Result<(HashSet<(usize, usize)>, FittedTotals), PhotoError> {
     let (header, rows) = read_table(path)?;
     let (a, b) = (
         column("id", &header, path)?,
         column("neighbour", &header, path)?,
     );
+    let force = header.iter().position(|h| h == "force_N");
     let by_id: HashMap<i64, usize> = disks
         .iter()
         .enumerate()
         .filter_map(|(k, d)| Some((d.id?, k)))
         .collect();
-    Ok(rows
-        .iter()
-        .filter_map(|row| {
-            let (i, j) = (*row.get(a)? as i64, *row.get(b)? as i64);
-            let (i, j) = (*by_id.get(&i)?, *by_id.get(&j)?);
-            (i != j).then_some((i.min(j), i.max(j)))
-        })
-        .collect())
+    let mut totals: FittedTotals = vec![None; disks.len()];
+    let mut contacts = HashSet::new();
+    for row in &rows {
+        let (Some(&i), Some(&j)) = (row.get(a), row.get(b)) else {
+            continue;
+        };
+        let Some(&k) = by_id.get(&(i as i64)) else {
+            continue;
+        };
+        // A row with empty fields (no fitted force) is shorter than the header: its columns
+        // past the gap are not where the header says.
+        let fitted = force
+            .filter(|_| row.len() == header.len())
+            .and_then(|c| row.get(c))
+            .filter(|f| f.is_finite());
+        if let Some(f) = fitted {
+            *totals[k].get_or_insert(0.0) += f.abs();
+        }
+        if let Some(&l) = by_id.get(&(j as i64)) {
+            if k != l {
+                contacts.insert((k.min(l), k.max(l)));
+            }
+        }
+    }
+    Ok((contacts, totals))
 }
 
 /// How the detection of one photo compares with its reference.
@@ -254,6 +283,8 @@ pub struct PhotoScore {
     pub contact_gap_sd_px: Option<[f64; 2]>,
     /// Spearman of our G² with the reference's, over matched disks.
     pub g2_spearman: Option<f64>,
+    /// The same with our G² on the green chromaticity (`g2_chroma`, colour photos).
+    pub g2_chroma_spearman: Option<f64>,
     /// Spearman of our force with the reference's fitted force.
     pub force_spearman: Option<f64>,
     /// With fitted forces: the median over contacts fitted on both disks of
@@ -356,6 +387,7 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
             (between.len() >= 2).then(|| [theirs.population_std_dev(), ours.population_std_dev()]);
     }
     let g2_column = Column::find(&p.extra, "g2");
+    let g2_chroma = Column::find(&p.extra, "g2_chroma");
     let rank = |theirs: fn(&RefDisk) -> Option<f64>, ours: &[f64]| {
         let (a, b): (Vec<f64>, Vec<f64>) = pairs
             .iter()
@@ -375,6 +407,7 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         contact_ceiling,
         contact_gap_sd_px,
         g2_spearman: g2_column.and_then(|c| rank(|d| d.g2, &c.values)),
+        g2_chroma_spearman: g2_chroma.and_then(|c| rank(|d| d.g2, &c.values)),
         force_spearman: rank(|d| d.force, &p.force),
         two_sided: two_sided_difference(frame),
     }
@@ -615,6 +648,38 @@ mod tests {
 
     /// Three disks in two frames: one keeps its track, two swap theirs, and a fourth is missed
     /// in the second frame.
+    #[test]
+    fn pegs_fitted_forces_are_the_sums_of_its_contact_forces_not_its_f_column() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("a_solved_particles.csv"),
+            "id,x_px,y_px,r_px,f,g2\n1,10,10,5,0.5,50\n2,20,10,5,0.1,10\n3,30,10,5,0.2,20\n",
+        )
+        .unwrap();
+        // Disk 3's row has no fitted force: its fields past the gap must not be read as one.
+        std::fs::write(
+            dir.path().join("a_solved_contacts.csv"),
+            "id,neighbour,beta_rad,force_N,alpha_rad,contactG2\n\
+             1,2,0,0.25,0.1,7\n1,-1,3.1,-0.5,0,9\n2,1,3.1,0.25,0.1,7\n3,2,3.1,,,4\n",
+        )
+        .unwrap();
+        let case = PhotoCase {
+            name: "a".into(),
+            image: "a.png".into(),
+            reference: "a_solved_particles.csv".into(),
+            reference_kind: "pegs".into(),
+            x_col: "x_px".into(),
+            y_col: "y_px".into(),
+            r_col: "r_px".into(),
+            args: String::new(),
+        };
+        let reference = read_reference(&case, dir.path()).unwrap().unwrap();
+        let forces: Vec<Option<f64>> = reference.disks.iter().map(|d| d.force).collect();
+        assert_eq!(forces, [Some(0.75), Some(0.25), None]);
+        let contacts = reference.contacts.unwrap();
+        assert_eq!(contacts, HashSet::from([(0, 1), (1, 2)]));
+    }
+
     #[test]
     fn tracks_score_the_links_kept_and_the_links_right() {
         let disk = |id, x| RefDisk {

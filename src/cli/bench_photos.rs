@@ -130,7 +130,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         .transpose()?;
     let work = tempfile::tempdir().context("cannot create a temporary folder")?;
     println!(
-        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>8} {:>7} {:>7}  note",
+        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>6} {:>8} {:>7} {:>7}  note",
         "photo",
         "found/ref",
         "recall",
@@ -141,6 +141,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         "c.best",
         "gap σ r/o",
         "G² ρ",
+        "G²c ρ",
         "F ρ",
         "2-side",
         "detect s",
@@ -196,7 +197,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         };
         let has_reference = reference.is_some();
         println!(
-            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>8} {:>7.1} {:>7.3}  {}",
+            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>6} {:>8} {:>7.1} {:>7.3}  {}",
             case.name,
             format!("{}/{}", score.found, score.reference),
             if has_reference {
@@ -217,6 +218,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
                 .contact_gap_sd_px
                 .map_or("—".into(), |[r, o]| format!("{r:.1}/{o:.1}")),
             fmt(score.g2_spearman, 2),
+            fmt(score.g2_chroma_spearman, 2),
             fmt(score.force_spearman, 2),
             fmt(score.two_sided, 2),
             fmt(detect_seconds, 1),

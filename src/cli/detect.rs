@@ -529,7 +529,10 @@ fn analyse(
         .with_context(|| polar.display().to_string())?;
     let detect_seconds = start.elapsed().as_secs_f64();
     let describe = describe(&found);
-    let analysed = pipeline::measure(found, &stress, &settings.stress, describe);
+    let mut analysed = pipeline::measure(found, &stress, &settings.stress, describe);
+    if let Some(chroma) = picture::chromaticity(&polar_image, Channel::Green) {
+        pipeline::add_chromatic_g2(&mut analysed, &chroma);
+    }
     Ok(Analysed {
         analysed,
         detect_on,

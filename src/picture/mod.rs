@@ -257,6 +257,43 @@ pub fn jpeg_round_trip(image: &DynamicImage, quality: u8) -> DynamicImage {
         .expect("the encoder's own bytes decode")
 }
 
+/// Whether `image` holds colour: three channels that are not all equal.
+pub fn has_colour(image: &DynamicImage) -> bool {
+    image.color().has_color()
+        && image
+            .to_rgb8()
+            .pixels()
+            .step_by(97)
+            .any(|p| p.0[0] != p.0[1] || p.0[1] != p.0[2])
+}
+
+/// Added to R + G + B in [`chromaticity`], about eight grey levels a channel: the darkest
+/// fringes' ratio stays bounded instead of amplifying their noise.
+const CHROMATICITY_FLOOR: f32 = 0.03;
+
+/// The chromaticity of `channel` in a colour picture, c / (R + G + B + ε) with
+/// ε = [`CHROMATICITY_FLOOR`]: a ratio that a factor common to the three channels (the disks'
+/// texture, uneven lighting, vignetting) leaves unchanged, while the white-light fringes, each
+/// channel's at its own wavelengths, change it. `None` for a grey picture.
+pub fn chromaticity(image: &DynamicImage, channel: Channel) -> Option<GreyImage> {
+    if !has_colour(image) {
+        return None;
+    }
+    let planes = [Channel::Red, Channel::Green, Channel::Blue].map(|c| self::channel(image, c));
+    let own = self::channel(image, channel);
+    let data = (0..own.data.len())
+        .map(|k| {
+            let sum: f32 = planes.iter().map(|p| p.data[k]).sum();
+            own.data[k] / (sum + CHROMATICITY_FLOOR)
+        })
+        .collect();
+    Some(GreyImage {
+        width: own.width,
+        height: own.height,
+        data,
+    })
+}
+
 /// One channel of `image` as intensities in [0, 1] (16-bit values kept at full precision).
 pub fn channel(image: &DynamicImage, channel: Channel) -> GreyImage {
     let (width, height) = (image.width() as usize, image.height() as usize);
@@ -301,5 +338,43 @@ pub fn channel(image: &DynamicImage, channel: Channel) -> GreyImage {
         width,
         height,
         data,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A colour picture whose every pixel is `base` times a factor that varies across it.
+    fn textured(base: [f32; 3]) -> DynamicImage {
+        let rgb = image::RgbImage::from_fn(40, 30, |x, _| {
+            let factor = 0.6 + 0.4 * (x as f32 / 39.0);
+            image::Rgb(base.map(|c| (c * factor * 255.0).round() as u8))
+        });
+        DynamicImage::ImageRgb8(rgb)
+    }
+
+    #[test]
+    fn chromaticity_ignores_a_factor_common_to_the_channels_and_sees_a_change_of_colour() {
+        let teal = textured([0.3, 0.9, 0.8]);
+        let chroma = chromaticity(&teal, Channel::Green).expect("a colour picture");
+        let grey = channel(&teal, Channel::Gray);
+        let spread = |v: &[f32]| {
+            let (lo, hi) = v
+                .iter()
+                .fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+            hi - lo
+        };
+        // The luminance follows the factor (0.6 to 1); the chromaticity stays within the
+        // quantization's and the floor's reach.
+        assert!(spread(&grey.data) > 0.25);
+        assert!(spread(&chroma.data) < 0.02, "{}", spread(&chroma.data));
+        // A fringe's colour (more red, less green) moves it.
+        let purple = chromaticity(&textured([0.8, 0.3, 0.8]), Channel::Green).unwrap();
+        assert!(chroma.data[0] - purple.data[0] > 0.2);
+        // A grey picture has none.
+        let plain =
+            DynamicImage::ImageLuma8(image::GrayImage::from_pixel(20, 20, image::Luma([90])));
+        assert!(chromaticity(&plain, Channel::Green).is_none());
     }
 }

@@ -111,16 +111,6 @@ pub struct Look {
     pub comparison: Comparison,
 }
 
-/// Whether `photo` holds colour: three channels that are not all equal.
-pub fn is_colour(photo: &image::DynamicImage) -> bool {
-    photo.color().has_color()
-        && photo
-            .to_rgb8()
-            .pixels()
-            .step_by(97)
-            .any(|p| p.0[0] != p.0[1] || p.0[1] != p.0[2])
-}
-
 /// Draws `frame` (pixel units, y down, as `photonet detect` writes it; its contact forces
 /// fitted with `optics`, forces in f_σ × px) onto the pixels of `photo`, whose stress picture
 /// is `stress_channel`, whose G² was read within r − `margin_px` and whose disks showed
@@ -164,11 +154,12 @@ pub fn look(
     let quiet = &by_force[..((QUIET_SHARE * whole.len() as f64).ceil() as usize).max(1)];
 
     let photo_figures = figures(&photo_stress, &disks, quiet, margin_px);
-    let white_light = (stress_channel == Channel::Gray && is_colour(photo)).then(|| WhiteLight {
-        outline_level: photo_figures.outline_level.clamp(0.0, 1.0),
-        outline_px: photo_figures.outline_px,
-        ..white_light_of(photo, &disks, quiet, &optics)
-    });
+    let white_light =
+        (stress_channel == Channel::Gray && picture::has_colour(photo)).then(|| WhiteLight {
+            outline_level: photo_figures.outline_level.clamp(0.0, 1.0),
+            outline_px: photo_figures.outline_px,
+            ..white_light_of(photo, &disks, quiet, &optics)
+        });
     let camera = Camera {
         px_per_d: 1.0,
         optics: Optics {
@@ -564,7 +555,7 @@ mod tests {
             }
         }
         let photo = image::DynamicImage::ImageRgb8(rgb);
-        assert!(is_colour(&photo));
+        assert!(picture::has_colour(&photo));
         let drawn = look(
             &photo,
             &frame,
