@@ -90,6 +90,9 @@ pub struct Reference {
     /// The material's fringe value (N/m) and the picture's scale (pixels per metre), when the
     /// reference gives them (PeGS `fsigma`, and `r_px` over `rm_m`).
     pub fringe: Option<(f64, f64)>,
+    /// The reference's own two sides' disagreement, where it fits each contact from both disks
+    /// (PeGS lists a contact once per disk): as [`PhotoScore::two_sided`].
+    pub two_sided: Option<f64>,
 }
 
 /// Splits a line of a comma, tab or space separated table.
@@ -186,13 +189,17 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
                 .unwrap_or_default()
                 .replace("_particles.csv", "_contacts.csv"),
         );
-        let (contacts, totals) = read_pegs_contacts(&contacts_path, &disks)?;
-        for (disk, total) in disks.iter_mut().zip(totals) {
+        let pegs = read_pegs_contacts(&contacts_path, &disks)?;
+        for (disk, total) in disks.iter_mut().zip(pegs.totals) {
             disk.force = total;
         }
-        Some(contacts)
+        Some((pegs.contacts, pegs.two_sided))
     } else {
         None
+    };
+    let (contacts, two_sided) = match contacts {
+        Some((c, t)) => (Some(c), t),
+        None => (None, None),
     };
     // One material and one camera per photo: the medians of the disks' values.
     let median = |mut v: Vec<f64>| {
@@ -204,18 +211,23 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
         disks,
         contacts,
         fringe,
+        two_sided,
     }))
 }
 
-/// Each reference disk's fitted total force, where the reference gives one.
-type FittedTotals = Vec<Option<f64>>;
+/// What PeGS's contact list says.
+struct PegsContacts {
+    /// Contacts between reference disks (indices, smaller first).
+    contacts: HashSet<(usize, usize)>,
+    /// Each disk's fitted total force ([`RefDisk::force`]).
+    totals: Vec<Option<f64>>,
+    /// Its own two sides' disagreement ([`Reference::two_sided`]).
+    two_sided: Option<f64>,
+}
 
 /// PeGS's neighbour list (`id, neighbour, …`, a negative neighbour being a wall) as contacts
 /// between reference disks, and each disk's fitted total force ([`RefDisk::force`]).
-fn read_pegs_contacts(
-    path: &Path,
-    disks: &[RefDisk],
-) -> Result<(HashSet<(usize, usize)>, FittedTotals), PhotoError> {
+fn read_pegs_contacts(path: &Path, disks: &[RefDisk]) -> Result<PegsContacts, PhotoError> {
     let (header, rows) = read_table(path)?;
     let (a, b) = (
         column("id", &header, path)?,
@@ -227,8 +239,10 @@ fn read_pegs_contacts(
         .enumerate()
         .filter_map(|(k, d)| Some((d.id?, k)))
         .collect();
-    let mut totals: FittedTotals = vec![None; disks.len()];
+    let mut totals: Vec<Option<f64>> = vec![None; disks.len()];
     let mut contacts = HashSet::new();
+    // |force_N| of each contact as fitted on its first disk.
+    let mut sides: HashMap<(usize, usize), f64> = HashMap::new();
     for row in &rows {
         let (Some(&i), Some(&j)) = (row.get(a), row.get(b)) else {
             continue;
@@ -248,10 +262,21 @@ fn read_pegs_contacts(
         if let Some(&l) = by_id.get(&(j as i64)) {
             if k != l {
                 contacts.insert((k.min(l), k.max(l)));
+                if let Some(f) = fitted {
+                    sides.insert((k, l), f.abs());
+                }
             }
         }
     }
-    Ok((contacts, totals))
+    let both = sides
+        .iter()
+        .filter(|((k, l), _)| k < l)
+        .filter_map(|(&(k, l), &f)| Some((f, *sides.get(&(l, k))?)));
+    Ok(PegsContacts {
+        two_sided: median_relative_difference(both),
+        contacts,
+        totals,
+    })
 }
 
 /// How the detection of one photo compares with its reference.
@@ -290,6 +315,8 @@ pub struct PhotoScore {
     /// With fitted forces: the median over contacts fitted on both disks of
     /// |fn_i − fn_j| / ((fn_i + fn_j)/2), the two sides' disagreement (Newton's third law).
     pub two_sided: Option<f64>,
+    /// The reference's own ([`Reference::two_sided`]).
+    pub reference_two_sided: Option<f64>,
 }
 
 /// For each reference disk, the detected disk matching it: nearest centre within 0.25 r and
@@ -410,6 +437,7 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         g2_chroma_spearman: g2_chroma.and_then(|c| rank(|d| d.g2, &c.values)),
         force_spearman: rank(|d| d.force, &p.force),
         two_sided: two_sided_difference(frame),
+        reference_two_sided: reference.two_sided,
     }
 }
 
@@ -458,11 +486,13 @@ fn evidence_ceiling(
 pub fn two_sided_difference(frame: &Frame) -> Option<f64> {
     let extra = &frame.contacts.extra;
     let (a, b) = (Column::find(extra, "fn_i")?, Column::find(extra, "fn_j")?);
-    let mut d: Vec<f64> = a
-        .values
-        .iter()
-        .zip(&b.values)
-        .filter(|(a, b)| **a > 0.0 && **b > 0.0)
+    median_relative_difference(a.values.iter().copied().zip(b.values.iter().copied()))
+}
+
+/// The median over the pairs (a, b) with both > 0 of |a − b| / ((a + b)/2) (`None` for none).
+fn median_relative_difference(pairs: impl Iterator<Item = (f64, f64)>) -> Option<f64> {
+    let mut d: Vec<f64> = pairs
+        .filter(|(a, b)| *a > 0.0 && *b > 0.0)
         .map(|(a, b)| (a - b).abs() / (0.5 * (a + b)))
         .collect();
     d.sort_by(f64::total_cmp);
@@ -641,8 +671,7 @@ mod tests {
                     ..Default::default()
                 })
                 .collect(),
-            contacts: None,
-            fringe: None,
+            ..Default::default()
         }
     }
 
@@ -660,7 +689,7 @@ mod tests {
         std::fs::write(
             dir.path().join("a_solved_contacts.csv"),
             "id,neighbour,beta_rad,force_N,alpha_rad,contactG2\n\
-             1,2,0,0.25,0.1,7\n1,-1,3.1,-0.5,0,9\n2,1,3.1,0.25,0.1,7\n3,2,3.1,,,4\n",
+             1,2,0,0.25,0.1,7\n1,-1,3.1,-0.5,0,9\n2,1,3.1,0.35,0.1,7\n3,2,3.1,,,4\n",
         )
         .unwrap();
         let case = PhotoCase {
@@ -675,7 +704,10 @@ mod tests {
         };
         let reference = read_reference(&case, dir.path()).unwrap().unwrap();
         let forces: Vec<Option<f64>> = reference.disks.iter().map(|d| d.force).collect();
-        assert_eq!(forces, [Some(0.75), Some(0.25), None]);
+        assert_eq!(forces, [Some(0.75), Some(0.35), None]);
+        // Its own two sides of contact 1–2: 0.25 and 0.35.
+        let two_sided = reference.two_sided.unwrap();
+        assert!((two_sided - 0.1 / 0.3).abs() < 1e-12, "{two_sided}");
         let contacts = reference.contacts.unwrap();
         assert_eq!(contacts, HashSet::from([(0, 1), (1, 2)]));
     }

@@ -130,7 +130,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         .transpose()?;
     let work = tempfile::tempdir().context("cannot create a temporary folder")?;
     println!(
-        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>6} {:>8} {:>7} {:>7}  note",
+        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>10} {:>8} {:>7} {:>7}  note",
         "photo",
         "found/ref",
         "recall",
@@ -143,7 +143,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         "G² ρ",
         "G²c ρ",
         "F ρ",
-        "2-side",
+        "2-side o/r",
         "detect s",
         "time s",
         "s/disk"
@@ -197,7 +197,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         };
         let has_reference = reference.is_some();
         println!(
-            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>6} {:>8} {:>7.1} {:>7.3}  {}",
+            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>10} {:>8} {:>7.1} {:>7.3}  {}",
             case.name,
             format!("{}/{}", score.found, score.reference),
             if has_reference {
@@ -220,7 +220,10 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
             fmt(score.g2_spearman, 2),
             fmt(score.g2_chroma_spearman, 2),
             fmt(score.force_spearman, 2),
-            fmt(score.two_sided, 2),
+            match (score.two_sided, score.reference_two_sided) {
+                (None, None) => "—".to_string(),
+                (ours, theirs) => format!("{}/{}", fmt(ours, 2), fmt(theirs, 2)),
+            },
             fmt(detect_seconds, 1),
             seconds,
             seconds / score.found.max(1) as f64,
