@@ -66,6 +66,10 @@ pub struct Figures {
     /// [k − [`PROFILE_OUTSIDE_PX`], k + 1 − [`PROFILE_OUTSIDE_PX`]) px below it (negative:
     /// outside), each the median over the disks of each one's median level there.
     pub rim_profile: Vec<f64>,
+    /// The disks' G² by depth in the same rings, over every disk whole in the picture with
+    /// the rings outside it (the contacts' fringes cover few of a ring's pixels): where the
+    /// rim band of G² comes from.
+    pub g2_profile: Vec<f64>,
     /// The outline the profile shows, the renderer's fitted to it ([`outline`]): O, the
     /// fraction of the quiet level left at the rim (< 1 a dark outline, > 1 a bright rim) …
     pub outline_level: f64,
@@ -317,8 +321,14 @@ fn level_inside(image: &GreyImage, disks: &[[f64; 3]]) -> f64 {
     )
 }
 
-/// The rim profile of `disks` (see [`Figures::rim_profile`]).
-fn rim_profile(image: &GreyImage, disks: &[[f64; 3]]) -> Vec<f64> {
+/// The profile of `value` (at a pixel's column and row) by depth below the rims of `disks`, in
+/// the rings of [`Figures::rim_profile`]: per ring the median over the disks of each one's
+/// median there.
+fn profile_by_depth(
+    image: &GreyImage,
+    disks: &[[f64; 3]],
+    value: impl Fn(usize, usize) -> f64,
+) -> Vec<f64> {
     let r_min = disks.iter().map(|d| d[2]).fold(f64::INFINITY, f64::min);
     let inside = PROFILE_INSIDE_PX.min((0.3 * r_min) as usize);
     let rings = PROFILE_OUTSIDE_PX + inside;
@@ -329,7 +339,7 @@ fn rim_profile(image: &GreyImage, disks: &[[f64; 3]]) -> Vec<f64> {
             let depth = r - (col as f64 + 0.5 - x).hypot(row as f64 + 0.5 - y);
             let ring = (depth + PROFILE_OUTSIDE_PX as f64).floor();
             if (0.0..rings as f64).contains(&ring) {
-                levels[ring as usize].push(f64::from(image.data[row * image.width + col]));
+                levels[ring as usize].push(value(col, row));
             }
         }
         for (ring, values) in levels.into_iter().enumerate() {
@@ -343,8 +353,8 @@ fn rim_profile(image: &GreyImage, disks: &[[f64; 3]]) -> Vec<f64> {
 
 /// The outline (O, w) of a rim profile about a disk's `interior` level I (see [`Figures`]): the
 /// renderer's outline fitted to the rings inside the rim but the first [`PROFILE_BLURRED_PX`]
-/// (which a blur of a pixel or so mixes with the background), p_k = I − A (1 − s(δ_k/w)) at depths δ_k = k + ½ px with
-/// A = I (1 − O): for each w on a grid of quarter pixels up to twice the profile's depth, A by
+/// (which a blur of a pixel or so mixes with the background), p_k = I − A (1 − s(δ_k/w)) at
+/// depths δ_k = k + ½ px with A = I (1 − O): for each w on a grid of quarter pixels up to twice the profile's depth, A by
 /// least squares, and the w that fits best. (1, 0) where |A| < [`OUTLINE_MIN_STEP`].
 fn outline(profile: &[f64], interior: f64) -> (f64, f64) {
     let rings: Vec<(f64, f64)> = profile
@@ -387,7 +397,15 @@ fn disk_g2(image: &GreyImage, [x, y, r]: [f64; 3], margin_px: f64) -> f64 {
 fn figures(image: &GreyImage, disks: &[[f64; 3]], quiet: &[usize], margin_px: f64) -> Figures {
     let quiet_disks: Vec<[f64; 3]> = quiet.iter().map(|&k| disks[k]).collect();
     let quiet_level = level_inside(image, &quiet_disks);
-    let rim_profile = rim_profile(image, &quiet_disks);
+    let rim_profile = profile_by_depth(image, &quiet_disks, |col, row| {
+        f64::from(image.data[row * image.width + col])
+    });
+    let whole: Vec<[f64; 3]> = disks
+        .iter()
+        .copied()
+        .filter(|&[x, y, r]| image.holds_disk(x, y, r + PROFILE_OUTSIDE_PX as f64))
+        .collect();
+    let g2_profile = profile_by_depth(image, &whole, |col, row| image.gradient_squared(col, row));
     let (outline_level, outline_px) = outline(&rim_profile, quiet_level);
     Figures {
         background: between(image, disks),
@@ -400,6 +418,7 @@ fn figures(image: &GreyImage, disks: &[[f64; 3]], quiet: &[usize], margin_px: f6
         ),
         rim_band_px: rim_band_px(image, disks),
         rim_profile,
+        g2_profile,
         outline_level,
         outline_px,
     }
