@@ -190,9 +190,9 @@ fn table(photo: &Path, c: &Comparison) -> String {
         );
     }
     s += &format!(
-        "disks' G², Spearman photo–rendering {:.3}, textured–rendering {:.3} (texture a = {:.3}); \
-         RMS level difference inside the disks {:.3}\n",
-        c.g2_spearman, c.textured_g2_spearman, c.texture, c.rms_inside
+        "disks' G², Spearman photo–rendering {:.3}, textured–rendering {:.3} (texture a = {:.3} \
+         over ℓ = {:.2} px); RMS level difference inside the disks {:.3}\n",
+        c.g2_spearman, c.textured_g2_spearman, c.texture, c.texture_px, c.rms_inside
     );
     s
 }

@@ -61,8 +61,8 @@ pub struct ValidateArgs {
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=100))]
     pub jpeg_quality: Option<u8>,
     /// The disks' texture, as real disks' scratches and mottling show it: every level inside a
-    /// disk times 1 + a ξ, ξ a smooth Gaussian random field of unit variance (`photonet look`
-    /// measures a on a photo: 0.09–0.15 on the PeGS colour photos); a, this.
+    /// disk times 1 + a ξ, ξ a Gaussian random field of unit variance correlated over the
+    /// renderer's 2 px (`photonet look` measures a and its length on a photo); a, this.
     #[arg(long, default_value_t = 0.0)]
     pub texture: f64,
     /// G² margin, pixels (default: `photonet detect`'s, 2.5% of the diameter, at least 1 px).

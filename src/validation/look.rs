@@ -95,6 +95,9 @@ pub struct Comparison {
     pub rms_inside: f64,
     /// a of [`Camera::texture`] that gives the rendering the photo's G² in the quietest disks.
     pub texture: f64,
+    /// Its correlation length ℓ ([`correlation_length`]; the renderer's 2 px where the photo
+    /// shows no excess to measure it on), pixels.
+    pub texture_px: f64,
     /// The figures of the rendering with that texture.
     pub textured: Figures,
     /// Spearman rank correlation of the disks' G², the textured rendering against the plain
@@ -205,12 +208,22 @@ pub fn look(
     };
     let (picture, rendered_stress) = draw(&camera);
     let rendering = figures(&rendered_stress, &disks, quiet, margin_px);
-    // The texture that gives the rendering the photo's G² in its quietest disks: a first guess
-    // from the field's G² per a² I², then one correction for the blur and the quantization.
+    // The texture that gives the rendering the photo's G² in its quietest disks: its
+    // correlation length from how the photo's excess over the rendering falls between
+    // differences over 1 and 2 px, a first guess of its amplitude from the field's G² per a² I²,
+    // then one correction for the blur and the quantization.
     let target = photo_figures.quiet_g2 - rendering.quiet_g2;
     let mut textured_camera = camera;
+    let excess = |h: usize| {
+        step_g2(&photo_stress, &disks, quiet, margin_px, h)
+            - step_g2(&rendered_stress, &disks, quiet, margin_px, h)
+    };
+    if let Some(length) = correlation_length(excess(1), excess(2)) {
+        textured_camera.texture_px = length;
+    }
     if target > 0.0 {
-        let per_amplitude = texture_g2(camera.texture_px) * photo_figures.quiet_level.powi(2);
+        let per_amplitude =
+            texture_g2(textured_camera.texture_px) * photo_figures.quiet_level.powi(2);
         textured_camera.texture = (target / per_amplitude.max(1e-12)).sqrt();
         let (_, trial) = draw(&textured_camera);
         let reached = figures(&trial, &disks, quiet, margin_px).quiet_g2 - rendering.quiet_g2;
@@ -227,6 +240,7 @@ pub fn look(
         rms_inside: rms_inside(&photo_stress, &rendered_stress, &disks, &whole, margin_px),
         rendering,
         texture: textured_camera.texture,
+        texture_px: textured_camera.texture_px,
         textured: figures(&textured_stress, &disks, quiet, margin_px),
         textured_g2_spearman: g2_rank(
             &textured_stress,
@@ -242,6 +256,69 @@ pub fn look(
         camera,
         comparison,
     })
+}
+
+/// The median over the disks `quiet` of their mean squared central difference over `h` pixels,
+/// ½ [((I(x + h) − I(x − h))/2h)² + ((I(y + h) − I(y − h))/2h)²], within r − `margin_px` − h.
+fn step_g2(
+    image: &GreyImage,
+    disks: &[[f64; 3]],
+    quiet: &[usize],
+    margin_px: f64,
+    h: usize,
+) -> f64 {
+    let at = |col: usize, row: usize| f64::from(image.data[row * image.width + col]);
+    median(
+        quiet
+            .iter()
+            .map(|&k| {
+                let [x, y, r] = disks[k];
+                let (mut sum, mut count) = (0.0, 0usize);
+                for (col, row) in image.pixels_within(x, y, r - margin_px - h as f64) {
+                    if col < h || row < h || col + h >= image.width || row + h >= image.height {
+                        continue;
+                    }
+                    let dx = (at(col + h, row) - at(col - h, row)) / (2 * h) as f64;
+                    let dy = (at(col, row + h) - at(col, row - h)) / (2 * h) as f64;
+                    sum += 0.5 * (dx * dx + dy * dy);
+                    count += 1;
+                }
+                sum / count.max(1) as f64
+            })
+            .collect(),
+    )
+}
+
+/// The correlation length ℓ of a texture whose mean squared central differences over 1 and
+/// 2 px are `d1` and `d2`: with ⟨ξ(x) ξ(x + r)⟩ = exp(−r²/(4ℓ²)) the difference over h averages
+/// (1 − e^(−h²/ℓ²))/(2h²), so d2/d1 = (1 − e^(−4/ℓ²))/(4 (1 − e^(−1/ℓ²))), which rises from ¼
+/// (ℓ → 0) to 1 (ℓ → ∞) and is solved by bisection on [0.5, 50] px. `None` unless both are
+/// positive.
+fn correlation_length(d1: f64, d2: f64) -> Option<f64> {
+    if !(d1 > 0.0 && d2 > 0.0) {
+        return None;
+    }
+    let ratio = |l: f64| {
+        let l2 = l * l;
+        (1.0 - (-4.0 / l2).exp()) / (4.0 * (1.0 - (-1.0 / l2).exp()))
+    };
+    let want = d2 / d1;
+    let (mut lo, mut hi) = (0.5, 50.0);
+    if want <= ratio(lo) {
+        return Some(lo);
+    }
+    if want >= ratio(hi) {
+        return Some(hi);
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if ratio(mid) < want {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
 }
 
 /// The stencil's mean G² of a texture ξ of correlation length ℓ (`correlation_px`) per a² I²:
@@ -644,6 +721,65 @@ mod tests {
             2.0,
         );
         assert!(f.outline_px < 1.5, "{f:?}");
+    }
+
+    #[test]
+    fn the_textures_correlation_length_is_measured_back() {
+        // One unloaded disk of radius 70 px, textured over ℓ = 1.5 px, no blur or noise.
+        let domain = Domain {
+            x0: 0.0,
+            y0: 0.0,
+            x1: 160.0,
+            y1: 160.0,
+        };
+        let mut particles = Particles::default();
+        particles.push(0, 80.0, 80.0, 70.0, 0.0);
+        let frame = Frame {
+            meta: FrameMeta::new(Source::Image, Units::Pixels, domain),
+            particles,
+            contacts: Default::default(),
+            walls: None,
+        };
+        let cam = Camera {
+            px_per_d: 1.0,
+            optics: Optics {
+                blur_px: 0.0,
+                ..optics(Polariscope::BrightField)
+            },
+            margin: 0.0,
+            lighting_gradient: 0.0,
+            read_noise: 0.0,
+            full_well: 0.0,
+            texture: 0.1,
+            texture_px: 1.5,
+            ..Camera::DEFAULT
+        };
+        let r = camera::render(&frame, &cam, 5);
+        let grey = GreyImage {
+            width: r.width,
+            height: r.height,
+            data: r.polar,
+        };
+        let disks = [[80.0, 80.0, 70.0]];
+        let d = |h| step_g2(&grey, &disks, &[0], 2.0, h);
+        let length = correlation_length(d(1), d(2)).expect("a textured disk");
+        assert!((length / 1.5 - 1.0).abs() < 0.15, "ℓ = {length}");
+        // A coarser texture is told apart.
+        let coarse = camera::render(
+            &frame,
+            &Camera {
+                texture_px: 3.0,
+                ..cam
+            },
+            5,
+        );
+        let grey = GreyImage {
+            data: coarse.polar,
+            ..grey
+        };
+        let d = |h| step_g2(&grey, &disks, &[0], 2.0, h);
+        let length = correlation_length(d(1), d(2)).expect("a textured disk");
+        assert!((length / 3.0 - 1.0).abs() < 0.15, "ℓ = {length}");
     }
 
     #[test]
