@@ -182,7 +182,7 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
             force: None,
         });
     }
-    let contacts = if case.reference_kind == "pegs" {
+    let (contacts, two_sided) = if case.reference_kind == "pegs" {
         let contacts_path = path.with_file_name(
             path.file_name()
                 .and_then(|n| n.to_str())
@@ -193,13 +193,9 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
         for (disk, total) in disks.iter_mut().zip(pegs.totals) {
             disk.force = total;
         }
-        Some((pegs.contacts, pegs.two_sided))
+        (Some(pegs.contacts), pegs.two_sided)
     } else {
-        None
-    };
-    let (contacts, two_sided) = match contacts {
-        Some((c, t)) => (Some(c), t),
-        None => (None, None),
+        (None, None)
     };
     // One material and one camera per photo: the medians of the disks' values.
     let median = |mut v: Vec<f64>| {

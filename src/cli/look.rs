@@ -129,15 +129,19 @@ pub fn run(args: &LookArgs) -> anyhow::Result<()> {
             .save(&path)
             .with_context(|| format!("cannot write {}", path.display()))
     };
+    let stress;
     let shown = match drawn.camera.white_light {
-        Some(_) => photo.clone(),
-        None => image::DynamicImage::ImageLuma8(
-            picture::channel(&photo, detected.stress_channel).to_luma8(),
-        ),
+        Some(_) => &photo,
+        None => {
+            stress = image::DynamicImage::ImageLuma8(
+                picture::channel(&photo, detected.stress_channel).to_luma8(),
+            );
+            &stress
+        }
     };
     save(
         "look.png",
-        look::side_by_side(&shown, &drawn.picture, crop).into(),
+        look::side_by_side(shown, &drawn.picture, crop).into(),
     )?;
     save("rendering.png", drawn.picture)?;
     save("textured.png", drawn.textured)?;

@@ -259,12 +259,13 @@ pub fn jpeg_round_trip(image: &DynamicImage, quality: u8) -> DynamicImage {
 
 /// Whether `image` holds colour: three channels that are not all equal.
 pub fn has_colour(image: &DynamicImage) -> bool {
+    use image::GenericImageView;
+    let (width, height) = (image.width() as usize, image.height() as usize);
     image.color().has_color()
-        && image
-            .to_rgb8()
-            .pixels()
-            .step_by(97)
-            .any(|p| p.0[0] != p.0[1] || p.0[1] != p.0[2])
+        && (0..width * height).step_by(97).any(|k| {
+            let p = image.get_pixel((k % width) as u32, (k / width) as u32).0;
+            p[0] != p[1] || p[1] != p[2]
+        })
 }
 
 /// Added to R + G + B in [`chromaticity`], about eight grey levels a channel: the darkest
@@ -280,7 +281,14 @@ pub fn chromaticity(image: &DynamicImage, channel: Channel) -> Option<GreyImage>
         return None;
     }
     let planes = [Channel::Red, Channel::Green, Channel::Blue].map(|c| self::channel(image, c));
-    let own = self::channel(image, channel);
+    let grey;
+    let own = match channel {
+        Channel::Gray => {
+            grey = self::channel(image, Channel::Gray);
+            &grey
+        }
+        c => &planes[c as usize - 1],
+    };
     let data = (0..own.data.len())
         .map(|k| {
             let sum: f32 = planes.iter().map(|p| p.data[k]).sum();

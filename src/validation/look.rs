@@ -226,7 +226,7 @@ pub fn look(
             texture_g2(textured_camera.texture_px) * photo_figures.quiet_level.powi(2);
         textured_camera.texture = (target / per_amplitude.max(1e-12)).sqrt();
         let (_, trial) = draw(&textured_camera);
-        let reached = figures(&trial, &disks, quiet, margin_px).quiet_g2 - rendering.quiet_g2;
+        let reached = quiet_g2(&trial, &disks, quiet, margin_px) - rendering.quiet_g2;
         if reached > 0.0 {
             textured_camera.texture *= (target / reached).sqrt();
         }
@@ -470,6 +470,16 @@ fn disk_g2(image: &GreyImage, [x, y, r]: [f64; 3], margin_px: f64) -> f64 {
     image.mean_g2_within(x, y, r - margin_px).unwrap_or(0.0)
 }
 
+/// The median over the disks `quiet` of their mean G² within r − `margin_px`.
+fn quiet_g2(image: &GreyImage, disks: &[[f64; 3]], quiet: &[usize], margin_px: f64) -> f64 {
+    median(
+        quiet
+            .iter()
+            .map(|&k| disk_g2(image, disks[k], margin_px))
+            .collect(),
+    )
+}
+
 /// The figures of `image`, the texture over the disks `quiet`.
 fn figures(image: &GreyImage, disks: &[[f64; 3]], quiet: &[usize], margin_px: f64) -> Figures {
     let quiet_disks: Vec<[f64; 3]> = quiet.iter().map(|&k| disks[k]).collect();
@@ -487,12 +497,7 @@ fn figures(image: &GreyImage, disks: &[[f64; 3]], quiet: &[usize], margin_px: f6
     Figures {
         background: between(image, disks),
         quiet_level,
-        quiet_g2: median(
-            quiet_disks
-                .iter()
-                .map(|&d| disk_g2(image, d, margin_px))
-                .collect(),
-        ),
+        quiet_g2: quiet_g2(image, disks, quiet, margin_px),
         rim_band_px: rim_band_px(image, disks),
         rim_profile,
         g2_profile,
@@ -539,8 +544,8 @@ fn rms_inside(
     (sum / count.max(1) as f64).sqrt()
 }
 
-/// The photo and the rendering side by side over `crop` (x0, y0, x1, y1, pixels; the whole
-/// picture when `None`), 8 white pixels apart, as RGB.
+/// The photo and the rendering side by side over `crop` (x0, y0, x1, y1, pixels, held to the
+/// photo; the whole picture when `None`), 8 white pixels apart, as RGB.
 pub fn side_by_side(
     photo: &image::DynamicImage,
     rendering: &image::DynamicImage,
@@ -548,7 +553,8 @@ pub fn side_by_side(
 ) -> image::RgbImage {
     const GAP: u32 = 8;
     let [x0, y0, x1, y1] = crop.unwrap_or([0, 0, photo.width(), photo.height()]);
-    let (w, h) = (x1 - x0, y1 - y0);
+    let (x1, y1) = (x1.min(photo.width()), y1.min(photo.height()));
+    let (w, h) = (x1.saturating_sub(x0), y1.saturating_sub(y0));
     let mut out = image::RgbImage::from_pixel(2 * w + GAP, h, image::Rgb([255, 255, 255]));
     for (k, picture) in [photo, rendering].into_iter().enumerate() {
         let part = picture.crop_imm(x0, y0, w, h).to_rgb8();

@@ -607,17 +607,12 @@ const TEXTURE_SEEDS: u64 = 0x5851_f42d_4c95_7f2d;
 /// Gaussian of standard deviation `correlation_px` and scaled to unit variance over the picture.
 fn texture_field(width: usize, height: usize, correlation_px: f64, seed: u64) -> Vec<f32> {
     let mut field = vec![0f32; width * height];
-    field
-        .par_chunks_mut(width)
-        .enumerate()
-        .for_each(|(row, line)| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(row as u64);
-            for v in line.iter_mut() {
-                let g: f64 = StandardNormal.sample(&mut rng);
-                *v = g as f32;
-            }
-        });
+    per_row_streams(&mut field, width, seed, |line, rng| {
+        for v in line.iter_mut() {
+            let g: f64 = StandardNormal.sample(rng);
+            *v = g as f32;
+        }
+    });
     blur(&mut field, width, height, correlation_px);
     let n = field.len() as f64;
     let mean = field.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
@@ -727,16 +722,26 @@ fn blur(image: &mut [f32], width: usize, height: usize, sigma: f64) {
         });
 }
 
-/// Poisson shot noise and Gaussian read noise, then clipping to [0, 1]. Each row
-/// draws from its own stream (seed, row), so the result does not depend on the thread count.
+/// Poisson shot noise and Gaussian read noise, then clipping to [0, 1].
 fn add_noise(image: &mut [f32], width: usize, cam: &Camera, seed: u64) {
+    per_row_streams(image, width, seed, |line, rng| noise_line(line, cam, rng));
+}
+
+/// Runs `fill` on each row of `image` (`width` pixels) in parallel, each with a generator of its
+/// own stream (seed, row), so that the result does not depend on the thread count.
+fn per_row_streams(
+    image: &mut [f32],
+    width: usize,
+    seed: u64,
+    fill: impl Fn(&mut [f32], &mut ChaCha8Rng) + Sync,
+) {
     image
         .par_chunks_mut(width)
         .enumerate()
         .for_each(|(row, line)| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             rng.set_stream(row as u64);
-            noise_line(line, cam, &mut rng);
+            fill(line, &mut rng);
         });
 }
 
