@@ -1,9 +1,11 @@
 //! What the benchmarks (`photonet bench`) need besides our own code: timing, and the peers of
 //! `shared/bench` they are measured against — the Python cluster sweep ([`python`]) and the
 //! LAMMPS run of the same DEM system ([`lammps`]); and the scoring of the image pipeline on real
-//! photographs against their references ([`photos`]).
+//! photographs against their references ([`photos`]), with how far a PeGS reference reproduces
+//! from its own photo by its own recipe ([`pegs_recipe`]).
 
 pub mod lammps;
+pub mod pegs_recipe;
 pub mod photos;
 pub mod python;
 

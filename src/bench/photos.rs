@@ -448,7 +448,7 @@ fn evidence_ceiling(
     let extra = &frame.contacts.extra;
     let (gi, gj) = (Column::find(extra, "g2_i")?, Column::find(extra, "g2_j")?);
     // (evidence, whether the reference lists it) of each contact between matched disks.
-    let mut ours: Vec<(f64, bool)> = frame
+    let ours: Vec<(f64, bool)> = frame
         .contacts
         .i
         .iter()
@@ -462,19 +462,23 @@ fn evidence_ceiling(
     if ours.is_empty() || between.is_empty() {
         return None;
     }
+    Some(best_threshold(ours, between.len()))
+}
+
+/// The largest min(recall, precision) that keeping only the contacts whose evidence reaches a
+/// threshold gives, over every threshold: `scored` holds each candidate's (evidence, whether
+/// the reference lists it), `listed` the number of contacts the reference lists.
+pub fn best_threshold(mut scored: Vec<(f64, bool)>, listed: usize) -> f64 {
     // Thresholds at each contact's evidence, strongest first: keeping the k strongest.
-    ours.sort_by(|a, b| b.0.total_cmp(&a.0));
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0));
     let mut hits = 0;
     let mut best: f64 = 0.0;
-    for (k, (_, listed)) in ours.iter().enumerate() {
-        hits += usize::from(*listed);
-        let (recall, precision) = (
-            hits as f64 / between.len() as f64,
-            hits as f64 / (k + 1) as f64,
-        );
+    for (k, (_, is_listed)) in scored.iter().enumerate() {
+        hits += usize::from(*is_listed);
+        let (recall, precision) = (hits as f64 / listed as f64, hits as f64 / (k + 1) as f64);
         best = best.max(recall.min(precision));
     }
-    Some(best)
+    best
 }
 
 /// The median relative difference of the contacts' fn as fitted on either disk (`fn_i`,

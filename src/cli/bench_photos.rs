@@ -5,6 +5,7 @@
 
 use super::analyze::fmt;
 use super::detect::{self, DetectArgs};
+use crate::bench::pegs_recipe;
 use crate::bench::photos::{self, PhotoScore};
 use crate::detect::disks::RadiusRange;
 use crate::frame::Frame;
@@ -150,6 +151,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
     );
     let mut below = Vec::new();
     let mut reached = Vec::new();
+    let mut recipes = Vec::new();
     for (k, case) in cases.iter().enumerate() {
         let image = args.dir.join(&case.image);
         let out = work.path().join(format!("case{k}"));
@@ -195,6 +197,12 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
             Some(sizes) => format!("radii {sizes} px {note}"),
             None => note,
         };
+        if let Some(r) = reference.as_ref().filter(|_| case.reference_kind == "pegs") {
+            // A photo that does not decode is reported by the detection's note above.
+            if let Ok(photo) = crate::picture::read(&image) {
+                recipes.push((case.name.clone(), pegs_recipe::score(&photo, r)));
+            }
+        }
         let has_reference = reference.is_some();
         println!(
             "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>10} {:>8} {:>7.1} {:>7.3}  {}",
@@ -234,6 +242,20 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
                 below.extend(photos::below_floor(&case.name, &score, f));
             }
             reached.push((case.name.clone(), score.recall, score.precision));
+        }
+    }
+    if !recipes.is_empty() {
+        println!(
+            "PeGS's own recipe at its own disks (what bounds a method scored against PeGS):\n{:>18} {:>6} {:>6}",
+            "photo", "G² ρ", "c.best"
+        );
+        for (name, recipe) in &recipes {
+            println!(
+                "{:>18} {:>6} {:>6}",
+                name,
+                fmt(recipe.g2_spearman, 2),
+                fmt(recipe.contact_ceiling, 2)
+            );
         }
     }
     for (name, score) in series(args, &cases, work.path())? {
