@@ -17,6 +17,7 @@ fn case(px_per_d: f64, size_ratio: f64) -> Metrics {
         face_inset_px: 0.0,
         jpeg_quality: None,
         texture: 0.0,
+        texture_px: None,
         pictures: Pictures::TwoPictures,
     };
     validate::run_case(&c, None).unwrap()
@@ -91,6 +92,7 @@ fn every_target_holds_on_jpeg_pictures_of_disks_whose_faces_show_inset() {
         face_inset_px: 1.0,
         jpeg_quality: Some(75),
         texture: 0.0,
+        texture_px: None,
         pictures: Pictures::TwoPictures,
     };
     assert_geometry(&validate::run_case(&c, None).unwrap(), 0.15);
@@ -116,6 +118,7 @@ fn every_target_holds_on_a_white_light_photograph_of_a_light_field_polariscope()
         face_inset_px: 0.0,
         jpeg_quality: None,
         texture: 0.0,
+        texture_px: None,
         pictures: Pictures::WhiteLight,
     };
     let m = validate::run_case(&c, None).unwrap();
@@ -258,8 +261,20 @@ fn detect_writes_frames_that_analyze_reads_from_grey_colour_and_tiff_pictures() 
     ]);
     assert!(out.status.success(), "{}", util::text(&out).1);
     assert_eq!(frame_particles(&out_dir.join("color")), truth);
-    // A colour picture's disks also get their G² on the green chromaticity; a grey one's not.
-    let has_chroma = |dir: &Path| rows(&dir.join("particles.csv"))[0].contains_key("g2_chroma");
+    // A colour picture's disks also get their G² on the green chromaticity, and its contacts
+    // their evidence on it; a grey one's not.
+    let has_chroma = |dir: &Path| {
+        let header = |file: &str| {
+            let text = std::fs::read_to_string(dir.join(file)).unwrap();
+            text.lines().next().unwrap_or_default().to_string()
+        };
+        let (particles, contacts) = (header("particles.csv"), header("contacts.csv"));
+        assert_eq!(
+            particles.contains("g2_chroma"),
+            contacts.contains("g2c_i,g2c_j")
+        );
+        particles.contains("g2_chroma")
+    };
     assert!(has_chroma(&out_dir.join("color")));
     assert!(!has_chroma(&frame));
 
@@ -820,6 +835,7 @@ fn the_image_route_gives_the_truths_cluster_statistics_mono_bidisperse_and_rgb()
             face_inset_px: 0.0,
             jpeg_quality: None,
             texture: 0.0,
+            texture_px: None,
             pictures,
         };
         let case = EnsembleCase {
@@ -910,6 +926,7 @@ fn an_ensemble_resumes_from_its_kept_packings_and_only_its_own() {
             face_inset_px: 0.0,
             jpeg_quality: None,
             texture: 0.0,
+            texture_px: None,
             pictures: Pictures::TwoPictures,
         },
         sizes: vec![6, 8],
@@ -948,6 +965,7 @@ fn auto_picks_the_picture_model_that_finds_the_disks() {
         face_inset_px: 0.0,
         jpeg_quality: None,
         texture: 0.0,
+        texture_px: None,
         pictures: Pictures::TwoPictures,
     };
     let truth = validate::packing(1.0, 12, validate::RHO, 3).unwrap();
@@ -995,6 +1013,7 @@ fn a_dark_field_picture_with_bright_rims_is_read_alone() {
         face_inset_px: 0.0,
         jpeg_quality: None,
         texture: 0.0,
+        texture_px: None,
         pictures: Pictures::TwoPictures,
     };
     let truth = validate::packing(1.0, 12, validate::RHO, 3).unwrap();
@@ -1051,6 +1070,7 @@ fn the_disks_sizes_are_estimated_when_none_are_given() {
             face_inset_px: 0.0,
             jpeg_quality: None,
             texture: 0.0,
+            texture_px: None,
             pictures: Pictures::TwoPictures,
         };
         let truth = validate::packing(size_ratio, 12, validate::RHO, seed).unwrap();

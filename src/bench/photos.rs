@@ -93,6 +93,11 @@ pub struct Reference {
     /// The reference's own two sides' disagreement, where it fits each contact from both disks
     /// (PeGS lists a contact once per disk): as [`PhotoScore::two_sided`].
     pub two_sided: Option<f64>,
+    /// The reference's forces against themselves: Spearman, over the disks with contacts fitted
+    /// from both sides, of each disk's sum of |fn| as fitted on it against the sum of the same
+    /// contacts' |fn| as fitted on its neighbours. It bounds the rank any method's forces can
+    /// reach against the reference.
+    pub self_force_rank: Option<f64>,
 }
 
 /// Splits a line of a comma, tab or space separated table.
@@ -182,7 +187,7 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
             force: None,
         });
     }
-    let (contacts, two_sided) = if case.reference_kind == "pegs" {
+    let (contacts, two_sided, self_force_rank) = if case.reference_kind == "pegs" {
         let contacts_path = path.with_file_name(
             path.file_name()
                 .and_then(|n| n.to_str())
@@ -193,9 +198,9 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
         for (disk, total) in disks.iter_mut().zip(pegs.totals) {
             disk.force = total;
         }
-        (Some(pegs.contacts), pegs.two_sided)
+        (Some(pegs.contacts), pegs.two_sided, pegs.self_force_rank)
     } else {
-        (None, None)
+        (None, None, None)
     };
     // One material and one camera per photo: the medians of the disks' values.
     let median = |mut v: Vec<f64>| {
@@ -208,6 +213,7 @@ pub fn read_reference(case: &PhotoCase, root: &Path) -> Result<Option<Reference>
         contacts,
         fringe,
         two_sided,
+        self_force_rank,
     }))
 }
 
@@ -219,6 +225,8 @@ struct PegsContacts {
     totals: Vec<Option<f64>>,
     /// Its own two sides' disagreement ([`Reference::two_sided`]).
     two_sided: Option<f64>,
+    /// Its forces ranked against themselves ([`Reference::self_force_rank`]).
+    self_force_rank: Option<f64>,
 }
 
 /// PeGS's neighbour list (`id, neighbour, …`, a negative neighbour being a wall) as contacts
@@ -268,8 +276,19 @@ fn read_pegs_contacts(path: &Path, disks: &[RefDisk]) -> Result<PegsContacts, Ph
         .iter()
         .filter(|((k, l), _)| k < l)
         .filter_map(|(&(k, l), &f)| Some((f, *sides.get(&(l, k))?)));
+    let two_sided = median_relative_difference(both);
+    // Each disk's (own fits, neighbours' fits) of its contacts fitted from both sides.
+    let mut per_disk: HashMap<usize, (f64, f64)> = HashMap::new();
+    for (&(k, l), &f) in &sides {
+        if let Some(&g) = sides.get(&(l, k)) {
+            let sums = per_disk.entry(k).or_default();
+            *sums = (sums.0 + f, sums.1 + g);
+        }
+    }
+    let (own, theirs): (Vec<f64>, Vec<f64>) = per_disk.into_values().unzip();
     Ok(PegsContacts {
-        two_sided: median_relative_difference(both),
+        two_sided,
+        self_force_rank: (own.len() >= 5).then(|| spearman(&own, &theirs)),
         contacts,
         totals,
     })
@@ -298,6 +317,8 @@ pub struct PhotoScore {
     /// contacts.csv's `g2_i`, `g2_j`, as `--contact-g2-min` applies it) could give against the
     /// reference: the largest min(recall, precision) over thresholds.
     pub contact_ceiling: Option<f64>,
+    /// The same with the evidence on the chromaticity (`g2c_i`, `g2c_j`, colour photos).
+    pub contact_ceiling_chroma: Option<f64>,
     /// How well the geometry of each side agrees with the reference's own contacts: the
     /// standard deviation of the gap d − r_i − r_j over the reference's contacts between
     /// matched disks, pixels, in the reference's circles and in ours.
@@ -367,7 +388,8 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         (sum / n).sqrt()
     });
     let (mut contact_recall, mut contact_precision) = (None, None);
-    let (mut contact_ceiling, mut contact_gap_sd_px) = (None, None);
+    let (mut contact_ceiling, mut contact_ceiling_chroma, mut contact_gap_sd_px) =
+        (None, None, None);
     if let Some(true_contacts) = &reference.contacts {
         let to_ref: HashMap<usize, usize> = pairs.iter().map(|&(k, m)| (m, k)).collect();
         let ours: HashSet<(usize, usize)> = frame
@@ -387,7 +409,8 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         let hits = ours.iter().filter(|c| between.contains(c)).count();
         contact_recall = (!between.is_empty()).then(|| ratio(hits, between.len()));
         contact_precision = (!ours.is_empty()).then(|| ratio(hits, ours.len()));
-        contact_ceiling = evidence_ceiling(frame, &to_ref, &between);
+        contact_ceiling = evidence_ceiling(frame, ["g2_i", "g2_j"], &to_ref, &between);
+        contact_ceiling_chroma = evidence_ceiling(frame, ["g2c_i", "g2c_j"], &to_ref, &between);
         let gaps = |of: &dyn Fn(usize) -> [f64; 3]| -> Vec<f64> {
             between
                 .iter()
@@ -428,6 +451,7 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         contact_recall,
         contact_precision,
         contact_ceiling,
+        contact_ceiling_chroma,
         contact_gap_sd_px,
         g2_spearman: g2_column.and_then(|c| rank(|d| d.g2, &c.values)),
         g2_chroma_spearman: g2_chroma.and_then(|c| rank(|d| d.g2, &c.values)),
@@ -438,15 +462,20 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
 }
 
 /// The largest min(recall, precision) against the reference's contacts `between` (matched
-/// disks, reference indices) that keeping only our contacts whose smaller face G² (`g2_i`,
-/// `g2_j`) reaches a threshold gives, over every threshold; `None` without those columns.
+/// disks, reference indices) that keeping only our contacts whose smaller face G² (the
+/// contacts.csv `columns`, one per disk) reaches a threshold gives, over every threshold;
+/// `None` without those columns.
 fn evidence_ceiling(
     frame: &Frame,
+    columns: [&str; 2],
     to_ref: &HashMap<usize, usize>,
     between: &HashSet<&(usize, usize)>,
 ) -> Option<f64> {
     let extra = &frame.contacts.extra;
-    let (gi, gj) = (Column::find(extra, "g2_i")?, Column::find(extra, "g2_j")?);
+    let (gi, gj) = (
+        Column::find(extra, columns[0])?,
+        Column::find(extra, columns[1])?,
+    );
     // (evidence, whether the reference lists it) of each contact between matched disks.
     let ours: Vec<(f64, bool)> = frame
         .contacts
@@ -710,6 +739,47 @@ mod tests {
         assert!((two_sided - 0.1 / 0.3).abs() < 1e-12, "{two_sided}");
         let contacts = reference.contacts.unwrap();
         assert_eq!(contacts, HashSet::from([(0, 1), (1, 2)]));
+    }
+
+    #[test]
+    fn pegs_forces_rank_against_themselves_as_its_two_sides_agree() {
+        // A chain of six disks, contact k–(k+1) carrying k: fitted alike on both sides, each
+        // disk's own sum equals its neighbours' (rank 1); with the neighbours' fits falling as
+        // 10/k² the two sums rank apart (−0.66).
+        let self_rank = |neighbours_fit: fn(f64) -> f64| {
+            let dir = tempfile::tempdir().unwrap();
+            let particles: String = (1..=6).map(|k| format!("{k},{},10,5\n", 10 * k)).collect();
+            std::fs::write(
+                dir.path().join("c_solved_particles.csv"),
+                format!("id,x_px,y_px,r_px\n{particles}"),
+            )
+            .unwrap();
+            let mut contacts = String::from("id,neighbour,beta_rad,force_N\n");
+            for k in 1..=5 {
+                let f = k as f64;
+                contacts += &format!(
+                    "{k},{},0,{f}\n{},{k},3.1,{}\n",
+                    k + 1,
+                    k + 1,
+                    neighbours_fit(f)
+                );
+            }
+            std::fs::write(dir.path().join("c_solved_contacts.csv"), contacts).unwrap();
+            let case = PhotoCase {
+                name: "c".into(),
+                image: "c.png".into(),
+                reference: "c_solved_particles.csv".into(),
+                reference_kind: "pegs".into(),
+                x_col: "x_px".into(),
+                y_col: "y_px".into(),
+                r_col: "r_px".into(),
+                args: String::new(),
+            };
+            let reference = read_reference(&case, dir.path()).unwrap().unwrap();
+            reference.self_force_rank.unwrap()
+        };
+        assert!((self_rank(|f| f) - 1.0).abs() < 1e-12);
+        assert!(self_rank(|f| 10.0 / (f * f)) < 0.0);
     }
 
     #[test]

@@ -56,6 +56,7 @@ pub fn run(args: &DetectBench) -> anyhow::Result<()> {
             face_inset_px: 0.0,
             jpeg_quality: None,
             texture: 0.0,
+            texture_px: None,
             pictures: Pictures::TwoPictures,
         };
         let trial = validate::render_and_analyse(&frame, &case, 1, None)?;

@@ -131,7 +131,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         .transpose()?;
     let work = tempfile::tempdir().context("cannot create a temporary folder")?;
     println!(
-        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>10} {:>8} {:>7} {:>7}  note",
+        "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>10} {:>9} {:>6} {:>6} {:>6} {:>10} {:>8} {:>7} {:>7}  note",
         "photo",
         "found/ref",
         "recall",
@@ -139,7 +139,7 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         "centre",
         "c.rec",
         "c.prec",
-        "c.best",
+        "c.best l/c",
         "gap σ r/o",
         "G² ρ",
         "G²c ρ",
@@ -200,12 +200,16 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
         if let Some(r) = reference.as_ref().filter(|_| case.reference_kind == "pegs") {
             // A photo that does not decode is reported by the detection's note above.
             if let Ok(photo) = crate::picture::read(&image) {
-                recipes.push((case.name.clone(), pegs_recipe::score(&photo, r)));
+                recipes.push((
+                    case.name.clone(),
+                    pegs_recipe::score(&photo, r),
+                    r.self_force_rank,
+                ));
             }
         }
         let has_reference = reference.is_some();
         println!(
-            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>10} {:>8} {:>7.1} {:>7.3}  {}",
+            "{:>18} {:>9} {:>7} {:>9} {:>8} {:>7} {:>7} {:>10} {:>9} {:>6} {:>6} {:>6} {:>10} {:>8} {:>7.1} {:>7.3}  {}",
             case.name,
             format!("{}/{}", score.found, score.reference),
             if has_reference {
@@ -221,7 +225,10 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
             fmt(score.centre_rms_px, 2),
             fmt(score.contact_recall, 2),
             fmt(score.contact_precision, 2),
-            fmt(score.contact_ceiling, 2),
+            match (score.contact_ceiling, score.contact_ceiling_chroma) {
+                (ours, None) => fmt(ours, 2),
+                (ours, chroma) => format!("{}/{}", fmt(ours, 2), fmt(chroma, 2)),
+            },
             score
                 .contact_gap_sd_px
                 .map_or("—".into(), |[r, o]| format!("{r:.1}/{o:.1}")),
@@ -246,15 +253,16 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
     }
     if !recipes.is_empty() {
         println!(
-            "PeGS's own recipe at its own disks (what bounds a method scored against PeGS):\n{:>18} {:>6} {:>6}",
-            "photo", "G² ρ", "c.best"
+            "PeGS against itself, the bound of a method scored against it (G² ρ, c.best: its recipe at its own disks; F ρ: its fits on each disk against its neighbours' of the same contacts):\n{:>18} {:>6} {:>6} {:>6}",
+            "photo", "G² ρ", "c.best", "F ρ"
         );
-        for (name, recipe) in &recipes {
+        for (name, recipe, self_force_rank) in &recipes {
             println!(
-                "{:>18} {:>6} {:>6}",
+                "{:>18} {:>6} {:>6} {:>6}",
                 name,
                 fmt(recipe.g2_spearman, 2),
-                fmt(recipe.contact_ceiling, 2)
+                fmt(recipe.contact_ceiling, 2),
+                fmt(*self_force_rank, 2)
             );
         }
     }

@@ -61,10 +61,13 @@ pub struct ValidateArgs {
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=100))]
     pub jpeg_quality: Option<u8>,
     /// The disks' texture, as real disks' scratches and mottling show it: every level inside a
-    /// disk times 1 + a ξ, ξ a Gaussian random field of unit variance correlated over the
-    /// renderer's 2 px (`photonet look` measures a and its length on a photo); a, this.
+    /// disk times 1 + a ξ, ξ a Gaussian random field of unit variance correlated over
+    /// --texture-px (`photonet look` measures a and its length on a photo); a, this.
     #[arg(long, default_value_t = 0.0)]
     pub texture: f64,
+    /// The texture's correlation length ℓ, pixels (default: the renderer's, 2 px).
+    #[arg(long, requires = "texture")]
+    pub texture_px: Option<f64>,
     /// G² margin, pixels (default: `photonet detect`'s, 2.5% of the diameter, at least 1 px).
     #[arg(long)]
     pub margin_px: Option<f64>,
@@ -79,14 +82,16 @@ pub struct ValidateArgs {
     pub out: Option<PathBuf>,
 }
 
-/// The folder of a case below --keep: px40_q1.4_fringes1.5, with _texture0.1 when textured.
+/// The folder of a case below --keep: px40_q1.4_fringes1.5, with _texture0.1 when textured
+/// (_texture0.1_l1.2 at a correlation length of its own).
 fn kept_name(case: &Case) -> String {
     let name = format!(
         "px{}_q{}_fringes{}",
         case.px_per_d, case.size_ratio, case.fringes
     );
-    match case.texture {
-        t if t > 0.0 => format!("{name}_texture{t}"),
+    match (case.texture, case.texture_px) {
+        (t, Some(l)) if t > 0.0 => format!("{name}_texture{t}_l{l}"),
+        (t, None) if t > 0.0 => format!("{name}_texture{t}"),
         _ => name,
     }
 }
@@ -123,6 +128,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
                     face_inset_px: args.face_inset_px,
                     jpeg_quality: args.jpeg_quality,
                     texture: args.texture,
+                    texture_px: args.texture_px,
                     pictures: args.pictures,
                 })
             })

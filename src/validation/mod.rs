@@ -132,6 +132,10 @@ pub struct Case {
     /// The disks' texture, a of [`Camera::texture`] (left out of the JSON when 0).
     #[serde(skip_serializing_if = "is_zero")]
     pub texture: f64,
+    /// The texture's correlation length ℓ, pixels ([`Camera::texture_px`]; `None`: the
+    /// renderer's default).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub texture_px: Option<f64>,
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -222,6 +226,7 @@ fn look_camera(case: &Case) -> Camera {
         px_per_d: case.px_per_d,
         face_inset_px: case.face_inset_px,
         texture: case.texture,
+        texture_px: case.texture_px.unwrap_or(Camera::DEFAULT.texture_px),
         ..Camera::DEFAULT
     };
     match case.pictures {
