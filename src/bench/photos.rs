@@ -307,6 +307,10 @@ pub struct PhotoScore {
     pub recall: f64,
     /// matched / found.
     pub precision: f64,
+    /// Found disks without a reference disk whose centres lie outside the box of the
+    /// reference's centres: where the reference labels nothing (a mask that stops short of the
+    /// container's edges), so that whether they are disks it cannot tell.
+    pub unlabelled_region: usize,
     /// Centre RMS over the matches after removing their mean offset, pixels.
     pub centre_rms_px: Option<f64>,
     /// Contacts between matched disks: recall against the reference's.
@@ -372,6 +376,18 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         .collect();
     let matched = pairs.len();
     let ratio = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
+    let labelled = crate::frame::Domain::around(reference.disks.iter().map(|d| [d.x, d.y, 0.0]));
+    let mut is_matched = vec![false; p.len()];
+    for &(_, m) in &pairs {
+        is_matched[m] = true;
+    }
+    let unlabelled_region = (0..p.len())
+        .filter(|&m| !is_matched[m])
+        .filter(|&m| {
+            !(labelled.x0..=labelled.x1).contains(&p.x[m])
+                || !(labelled.y0..=labelled.y1).contains(&p.y[m])
+        })
+        .count();
     let centre_rms_px = (matched > 0).then(|| {
         let n = matched as f64;
         let (mx, my) = pairs.iter().fold((0.0, 0.0), |(sx, sy), &(k, m)| {
@@ -447,6 +463,7 @@ pub fn score(reference: &Reference, frame: &Frame) -> PhotoScore {
         matched,
         recall: ratio(matched, reference.disks.len()),
         precision: ratio(matched, p.len()),
+        unlabelled_region,
         centre_rms_px,
         contact_recall,
         contact_precision,
@@ -882,18 +899,21 @@ mod tests {
     fn matching_takes_the_centre_and_radius_rules_and_removes_a_common_offset() {
         let reference = reference(&[
             (100.0, 100.0, 40.0),
-            (200.0, 100.0, 40.0),
             (300.0, 100.0, 40.0),
+            (200.0, 200.0, 40.0),
         ]);
         // Shifted by (3, −2): all within 0.25 r; the third's radius is 30% off; one extra disk.
         let detected = frame(&[
             (103.0, 98.0, 41.0),
-            (203.0, 98.0, 39.0),
-            (303.0, 98.0, 52.0),
+            (303.0, 98.0, 39.0),
+            (203.0, 198.0, 52.0),
             (500.0, 500.0, 40.0),
         ]);
         let s = score(&reference, &detected);
         assert_eq!((s.matched, s.found, s.reference), (2, 4, 3));
+        // Of the two unmatched, (500, 500) lies beyond the reference's centres, the third
+        // disk (radius off) among them.
+        assert_eq!(s.unlabelled_region, 1);
         assert!((s.recall - 2.0 / 3.0).abs() < 1e-12 && (s.precision - 0.5).abs() < 1e-12);
         assert!(
             s.centre_rms_px.unwrap() < 1e-9,

@@ -197,6 +197,13 @@ pub fn run(args: &PhotosBench) -> anyhow::Result<()> {
             Some(sizes) => format!("radii {sizes} px {note}"),
             None => note,
         };
+        let note = match score.unlabelled_region {
+            0 => note,
+            n => format!(
+                "{note}{n} unmatched beyond the reference's centres (precision without them {:.3})",
+                score.matched as f64 / (score.found - n).max(1) as f64
+            ),
+        };
         if let Some(r) = reference.as_ref().filter(|_| case.reference_kind == "pegs") {
             // A photo that does not decode is reported by the detection's note above.
             if let Ok(photo) = crate::picture::read(&image) {
