@@ -157,6 +157,7 @@ pub fn assemble(found: &Found, forces: &Forces, describe: Map<String, Value>) ->
             "duplicate": count(disks::Rejection::Duplicate),
             "overlap": count(disks::Rejection::Overlap),
             "outside": count(disks::Rejection::Outside),
+            "opaque": count(disks::Rejection::Opaque),
         }),
     );
 

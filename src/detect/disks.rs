@@ -64,6 +64,9 @@ pub enum Rejection {
     Overlap,
     /// Outside the region of interest or the packing.
     Outside,
+    /// As dark as the light-field picture's opaque parts and far darker than every disk: a
+    /// wall's scallop or a hole, not a disk, which transmits light ([`drop_opaque`]).
+    Opaque,
 }
 
 /// A circle that was found but not kept.
@@ -684,6 +687,61 @@ pub fn keep_region(found: &mut Detection, region: Region) {
     }
 }
 
+/// A circle's face is opaque when its level lies this many robust spreads below the disks'
+/// median face level …
+const OPAQUE_SPREADS: f64 = 5.0;
+/// … and within this fraction of the way from the picture's darkest level (its 1st
+/// percentile) up to that median.
+const OPAQUE_FRACTION: f64 = 0.25;
+/// Fewest disks whose faces can set the disks' typical level.
+const OPAQUE_MIN_DISKS: usize = 8;
+
+/// Leaves out the circles of a light-field `photo` (bright background, tinted disks) whose
+/// faces are opaque: a disk between a polariscope's filters passes light, dimmed by its tint and
+/// striped by dark fringes that cover part of it, while the dark scallops of a container's wall
+/// or a hole in it read as round and stay as dark as the picture's darkest parts. A face's
+/// level is its median within 0.8 r; it is opaque when it lies [`OPAQUE_SPREADS`] robust
+/// spreads below the disks' median level and within [`OPAQUE_FRACTION`] of the way from the
+/// picture's 1st percentile up to it.
+pub fn drop_opaque(found: &mut Detection, photo: &GreyImage) {
+    if found.disks.len() < OPAQUE_MIN_DISKS {
+        return;
+    }
+    let face = |c: Circle| {
+        let mut levels: Vec<f64> = photo
+            .pixels_within(c.x, c.y, 0.8 * c.r)
+            .map(|(col, row)| f64::from(photo.data[row * photo.width + col]))
+            .collect();
+        levels.sort_unstable_by(f64::total_cmp);
+        (!levels.is_empty()).then(|| super::median(&levels))
+    };
+    let faces: Vec<Option<f64>> = found.disks.iter().map(|d| face(d.circle)).collect();
+    let mut sorted: Vec<f64> = faces.iter().flatten().copied().collect();
+    sorted.sort_unstable_by(f64::total_cmp);
+    if sorted.len() < OPAQUE_MIN_DISKS {
+        return;
+    }
+    let typical = super::median(&sorted);
+    let spread = super::robust_spread(&sorted);
+    let [darkest] = super::percentiles(&photo.data, [0.01]);
+    let darkest = f64::from(darkest);
+    let opaque = |level: f64| {
+        level < typical - OPAQUE_SPREADS * spread
+            && level < darkest + OPAQUE_FRACTION * (typical - darkest)
+    };
+    let disks = std::mem::take(&mut found.disks);
+    for (disk, level) in disks.into_iter().zip(faces) {
+        if level.is_some_and(opaque) {
+            found.rejected.push(Rejected {
+                circle: disk.circle,
+                reason: Rejection::Opaque,
+            });
+        } else {
+            found.disks.push(disk);
+        }
+    }
+}
+
 /// The disks of `found` in `region`.
 pub fn disks_in(found: &Detection, region: Region) -> Vec<Disk> {
     let inside = region_mask(&found.disks, region);
@@ -811,6 +869,61 @@ mod tests {
         let xs: Vec<f64> = found.disks.iter().map(|d| d.circle.x).collect();
         assert_eq!(xs, [40.0, 100.0]);
         assert!(found.rejected.is_empty(), "{:?}", found.rejected);
+    }
+
+    #[test]
+    fn opaque_circles_of_a_light_field_are_left_out_and_fringed_disks_kept() {
+        // A light field (background 0.9) whose top 20 rows are an opaque wall (0.02), twelve
+        // disks of radius 15 with faces 0.45–0.56, three of them with a dark fringe (0.1) across
+        // a quarter of their face, and two round holes in the wall's level.
+        let disk = |x: f64, y: f64| Disk {
+            circle: Circle { x, y, r: 15.0 },
+            class: 0,
+            edge: false,
+            support: 1.0,
+        };
+        let mut disks: Vec<Disk> = (0..12)
+            .map(|k| disk(20.0 + 32.0 * (k % 6) as f64, 60.0 + 40.0 * (k / 6) as f64))
+            .collect();
+        let holes = [disk(250.0, 60.0), disk(290.0, 100.0)];
+        disks.extend(holes);
+        let image = covered(320, 140, 1, |_, _| false);
+        let data = (0..320 * 140)
+            .map(|k| {
+                let (x, y) = ((k % 320) as f64 + 0.5, (k / 320) as f64 + 0.5);
+                if y < 20.0 {
+                    return 0.02;
+                }
+                match disks
+                    .iter()
+                    .position(|d| (x - d.circle.x).hypot(y - d.circle.y) <= 15.0)
+                {
+                    Some(n) if n >= 12 => 0.03,
+                    Some(n) if n % 4 == 1 && x < disks[n].circle.x - 7.0 => 0.1,
+                    Some(n) => 0.45 + 0.01 * n as f32,
+                    None => 0.9,
+                }
+            })
+            .collect();
+        let image = GreyImage { data, ..image };
+        let mut found = Detection {
+            disks: disks.clone(),
+            rejected: Vec::new(),
+            parallax: None,
+            rule: None,
+        };
+        drop_opaque(&mut found, &image);
+        assert_eq!(found.disks, disks[..12]);
+        let left_out: Vec<Circle> = found.rejected.iter().map(|r| r.circle).collect();
+        assert_eq!(left_out, holes.map(|d| d.circle));
+        assert!(found.rejected.iter().all(|r| r.reason == Rejection::Opaque));
+        // Too few disks to know their faces: nothing is left out.
+        let mut few = Detection {
+            disks: disks[8..].to_vec(),
+            ..found.clone()
+        };
+        drop_opaque(&mut few, &image);
+        assert_eq!(few.disks.len(), 6);
     }
 
     #[test]

@@ -298,6 +298,7 @@ pub fn find(
     // (it is read again), or it stands out of its surroundings as the winner's disks commonly
     // do. A light-field model sees a disk's outline, a bright-field one the edge of its face
     // inside a dark side wall, and at a container's walls only one of them shows.
+    let photo = detect_on;
     let (mut reads, mut second_reads): (Vec<Read>, Vec<Read>) = (Vec::new(), Vec::new());
     let mut last_error = None;
     let kinds = settings.picture.candidates(partner);
@@ -345,6 +346,9 @@ pub fn find(
         });
     }
     disks::keep_region(&mut detection, settings.region);
+    if picture_kind == PictureKind::LightField {
+        disks::drop_opaque(&mut detection, photo);
+    }
     let detect_on = &detect_on;
     if detection.disks.is_empty() {
         let ranges: Vec<String> = settings

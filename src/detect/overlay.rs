@@ -56,7 +56,9 @@ pub fn draw(
     }
     for r in &detection.rejected {
         let colour = match r.reason {
-            Rejection::WeakRim | Rejection::Duplicate | Rejection::Overlap => continue,
+            Rejection::WeakRim | Rejection::Duplicate | Rejection::Overlap | Rejection::Opaque => {
+                continue
+            }
             Rejection::Outside => OUTSIDE,
         };
         ring(&mut out, r.circle.x, r.circle.y, r.circle.r, colour);
