@@ -69,7 +69,7 @@ pub fn measure(
 /// Adds the particles' column `g2_chroma`: each disk's mean G² within r − the G² margin on
 /// `chroma`, a chromaticity picture ([`crate::picture::chromaticity`]) of the same photo, which
 /// its disks' texture and the lighting do not reach; and the contacts' `g2c_i`, `g2c_j`: the
-/// contact evidence of `g2_i`, `g2_j` ([`detect::contacts::face_g2`]) on the same picture.
+/// contact evidence of `g2_i`, `g2_j` ([`detect::contacts::face_evidence`]) on the same picture.
 pub fn add_chromatic_g2(analysed: &mut Analysed, chroma: &GreyImage) {
     let p = &analysed.frame.particles;
     let margin = analysed.forces.margin_px;
@@ -92,13 +92,9 @@ pub fn add_chromatic_g2(analysed: &mut Analysed, chroma: &GreyImage) {
         .contacts
         .iter()
         .map(|c| {
-            let (a, b) = (disks[c.i].circle, disks[c.j].circle);
-            let d = (b.x - a.x).hypot(b.y - a.y).max(f64::MIN_POSITIVE);
-            let u = ((b.x - a.x) / d, (b.y - a.y) / d);
-            (
-                detect::contacts::face_g2(chroma, a, u, band),
-                detect::contacts::face_g2(chroma, b, (-u.0, -u.1), band),
-            )
+            let [on_i, on_j] =
+                detect::contacts::face_evidence(chroma, disks[c.i].circle, disks[c.j].circle, band);
+            (on_i, on_j)
         })
         .unzip();
     let extra = &mut analysed.frame.contacts.extra;

@@ -721,8 +721,21 @@ mod tests {
         }
     }
 
-    /// Three disks in two frames: one keeps its track, two swap theirs, and a fourth is missed
-    /// in the second frame.
+    /// The PeGS reference `<stem>_solved_particles.csv` (with its `_contacts.csv`) in `dir`.
+    fn pegs_reference(dir: &Path, stem: &str) -> Reference {
+        let case = PhotoCase {
+            name: stem.into(),
+            image: format!("{stem}.png"),
+            reference: format!("{stem}_solved_particles.csv"),
+            reference_kind: "pegs".into(),
+            x_col: "x_px".into(),
+            y_col: "y_px".into(),
+            r_col: "r_px".into(),
+            args: String::new(),
+        };
+        read_reference(&case, dir).unwrap().unwrap()
+    }
+
     #[test]
     fn pegs_fitted_forces_are_the_sums_of_its_contact_forces_not_its_f_column() {
         let dir = tempfile::tempdir().unwrap();
@@ -738,17 +751,7 @@ mod tests {
              1,2,0,0.25,0.1,7\n1,-1,3.1,-0.5,0,9\n2,1,3.1,0.35,0.1,7\n3,2,3.1,,,4\n",
         )
         .unwrap();
-        let case = PhotoCase {
-            name: "a".into(),
-            image: "a.png".into(),
-            reference: "a_solved_particles.csv".into(),
-            reference_kind: "pegs".into(),
-            x_col: "x_px".into(),
-            y_col: "y_px".into(),
-            r_col: "r_px".into(),
-            args: String::new(),
-        };
-        let reference = read_reference(&case, dir.path()).unwrap().unwrap();
+        let reference = pegs_reference(dir.path(), "a");
         let forces: Vec<Option<f64>> = reference.disks.iter().map(|d| d.force).collect();
         assert_eq!(forces, [Some(0.75), Some(0.35), None]);
         // Its own two sides of contact 1–2: 0.25 and 0.35.
@@ -782,23 +785,15 @@ mod tests {
                 );
             }
             std::fs::write(dir.path().join("c_solved_contacts.csv"), contacts).unwrap();
-            let case = PhotoCase {
-                name: "c".into(),
-                image: "c.png".into(),
-                reference: "c_solved_particles.csv".into(),
-                reference_kind: "pegs".into(),
-                x_col: "x_px".into(),
-                y_col: "y_px".into(),
-                r_col: "r_px".into(),
-                args: String::new(),
-            };
-            let reference = read_reference(&case, dir.path()).unwrap().unwrap();
+            let reference = pegs_reference(dir.path(), "c");
             reference.self_force_rank.unwrap()
         };
         assert!((self_rank(|f| f) - 1.0).abs() < 1e-12);
         assert!(self_rank(|f| 10.0 / (f * f)) < 0.0);
     }
 
+    /// Three disks in two frames: one keeps its track, two swap theirs, and a fourth is missed
+    /// in the second frame.
     #[test]
     fn tracks_score_the_links_kept_and_the_links_right() {
         let disk = |id, x| RefDisk {

@@ -218,6 +218,17 @@ pub fn face_g2(stress: &GreyImage, disk: Circle, toward: (f64, f64), rim_band_px
         .unwrap_or(0.0)
 }
 
+/// The [`face_g2`] of `stress` on both disks of a contact between `a` and `b`, each patch on the
+/// line of centres toward the other disk and clear of the rim band `rim_band_px`.
+pub fn face_evidence(stress: &GreyImage, a: Circle, b: Circle, rim_band_px: f64) -> [f64; 2] {
+    let d = (b.x - a.x).hypot(b.y - a.y).max(f64::MIN_POSITIVE);
+    let u = ((b.x - a.x) / d, (b.y - a.y) / d);
+    [
+        face_g2(stress, a, u, rim_band_px),
+        face_g2(stress, b, (-u.0, -u.1), rim_band_px),
+    ]
+}
+
 /// The contacts of `disks` by `rule`, the gaps read from `detect_on` and the [`face_g2`] of
 /// both disks from `stress` (clear of its rim band, `rim_band_px`). In a
 /// picture with `parallax` each pair's tolerance grows by both outlines' bulges along the line
@@ -255,12 +266,7 @@ pub fn contacts(
     .filter_map(|(i, j)| {
         let (a, b) = (circles[i], circles[j]);
         let [x, y] = crate::layout::halfway([a.x, a.y, a.r], [b.x, b.y, b.r]);
-        let d = (b.x - a.x).hypot(b.y - a.y);
-        let u = ((b.x - a.x) / d, (b.y - a.y) / d);
-        let g2 = [
-            face_g2(stress, a, u, rim_band_px),
-            face_g2(stress, b, (-u.0, -u.1), rim_band_px),
-        ];
+        let g2 = face_evidence(stress, a, b, rim_band_px);
         let darkness = gap_darkness(detect_on, a, b, x, y, levels);
         let dark = rule.darkness_max.is_some_and(|max| darkness > max);
         let faint = rule.g2_min.is_some_and(|min| g2[0].min(g2[1]) < min);
