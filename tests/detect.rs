@@ -1202,3 +1202,48 @@ fn track_keeps_each_disks_id_through_a_compression() {
         .count();
     assert_eq!(swapped, 0);
 }
+
+/// Small bidisperse disks (radii 9.2 and 12.8 px, then 10.8 and 15.2) in a dark-field picture
+/// whose rims glow, JPEG-compressed: the estimate finds both sizes. The transform found 19 of
+/// about 200 such disks over the estimate's range three times wide (it now searches it as three
+/// classes), and the circles found on the glowing rims, a tail of the smaller size's radii,
+/// had merged the two sizes into one class of 1.4–63 px (the classes now weigh each circle by
+/// its area).
+#[test]
+fn the_sizes_of_small_disks_are_estimated_on_a_dark_field_picture_with_glowing_rims() {
+    use photonet::detect::{sizes, PictureKind};
+    for (px_per_d, seed) in [(22.0, 3), (26.0, 4)] {
+        let look = Case {
+            px_per_d,
+            size_ratio: 1.4,
+            l: 16,
+            seed,
+            fringes: 1.5,
+            margin_px: None,
+            rho: validate::RHO,
+            face_inset_px: 0.0,
+            jpeg_quality: Some(85),
+            texture: 0.0,
+            texture_px: None,
+            pictures: Pictures::TwoPictures,
+        };
+        let truth = validate::packing(1.4, 16, validate::RHO, seed).unwrap();
+        let cam = photonet_sim::render::camera::Camera {
+            rim_glow: 0.6,
+            rim_glow_px: 2.0,
+            ..validate::camera(&look, &truth).unwrap()
+        };
+        let r = photonet_sim::render::camera::render(&truth, &cam, seed);
+        let polar = validate::quantize(r.polar, r.width, r.height, cam.bits);
+        let classes = sizes::estimate(&polar, &PictureKind::MODELS)
+            .unwrap()
+            .classes;
+        assert_eq!(classes.len(), 2, "{px_per_d} px/d: {classes:?}");
+        for r in &r.truth.particles.r {
+            assert!(
+                classes.iter().any(|c| c.min <= *r && *r <= c.max),
+                "{px_per_d} px/d: true radius {r} outside {classes:?}"
+            );
+        }
+    }
+}

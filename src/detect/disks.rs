@@ -91,6 +91,44 @@ pub struct Detection {
     pub rule: Option<RimRule>,
 }
 
+impl Detection {
+    /// The detection made on a picture shrunk by `factor` ([`GreyImage::shrunk`]), in the
+    /// pixels of the full picture, `width` × `height`: circles, parallax and rim rule scaled,
+    /// and the edge flags read again (the shrunk picture leaves out the partial blocks at its
+    /// right and bottom edges).
+    pub fn enlarged(mut self, factor: f64, width: usize, height: usize) -> Detection {
+        let scale = |c: Circle| Circle {
+            x: c.x * factor,
+            y: c.y * factor,
+            r: c.r * factor,
+        };
+        for d in &mut self.disks {
+            d.circle = scale(d.circle);
+            d.edge = cut_by_edge(d.circle, width, height);
+        }
+        for r in &mut self.rejected {
+            r.circle = scale(r.circle);
+        }
+        let enlarge = |p: Parallax| Parallax {
+            centre: p.centre.map(|v| v * factor),
+            ..p
+        };
+        self.parallax = self.parallax.map(enlarge);
+        self.rule = self.rule.map(|rule| RimRule {
+            min_fall: rule.min_fall / factor,
+            scatter_px: rule.scatter_px * factor,
+            parallax: enlarge(rule.parallax),
+        });
+        self
+    }
+}
+
+/// Whether the picture's edge (`width` × `height` pixels) cuts circle `c`.
+fn cut_by_edge(c: Circle, width: usize, height: usize) -> bool {
+    let (width, height) = (width as f64, height as f64);
+    c.x - c.r < 0.5 || c.y - c.r < 0.5 || c.x + c.r > width - 0.5 || c.y + c.r > height - 0.5
+}
+
 /// Smallest support (fraction of free rays on the rim) of a kept disk.
 pub const MIN_SUPPORT: f64 = 0.5;
 /// Smallest coverage (fraction of the whole circumference whose rim was found) of a kept disk.
@@ -465,10 +503,7 @@ fn find_disks(
     // Second pass: refine again against the clean set of neighbours.
     let clean: Vec<Circle> = accepted.iter().map(|a| a.0.circle).collect();
     let mut disks: Vec<Disk> = Vec::new();
-    let (width, height) = (image.width as f64, image.height as f64);
-    let cut_by_edge = |c: Circle| {
-        c.x - c.r < 0.5 || c.y - c.r < 0.5 || c.x + c.r > width - 0.5 || c.y + c.r > height - 0.5
-    };
+    let cut_by_edge = |c: Circle| cut_by_edge(c, image.width, image.height);
     // A circle whose rim the second pass does not confirm keeps its first fit when that one
     // was strong (a disk caged by neighbours that hide most of its rim) — unless the picture's
     // edge cuts it: there the first pass saw a container's frame as readily as a disk.

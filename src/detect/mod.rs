@@ -299,6 +299,27 @@ pub fn find(
     // do. A light-field model sees a disk's outline, a bright-field one the edge of its face
     // inside a dark side wall, and at a container's walls only one of them shows.
     let photo = detect_on;
+    // Large disks are found on the picture shrunk to radii the rim search is made for.
+    let factor = (r_min / DETECTION_RADIUS_MAX_PX).ceil().max(1.0);
+    let shrunk = (factor > 1.0).then(|| photo.shrunk(factor as usize));
+    let detect_on = shrunk.as_ref().unwrap_or(photo);
+    let classes: Vec<RadiusRange> = settings
+        .classes
+        .iter()
+        .map(|c| RadiusRange {
+            min: c.min / factor,
+            max: c.max / factor,
+        })
+        .collect();
+    let region = match settings.region {
+        Region::Roi(roi) => Region::Roi(Domain {
+            x0: roi.x0 / factor,
+            y0: roi.y0 / factor,
+            x1: roi.x1 / factor,
+            y1: roi.y1 / factor,
+        }),
+        other => other,
+    };
     let (mut reads, mut second_reads): (Vec<Read>, Vec<Read>) = (Vec::new(), Vec::new());
     let mut last_error = None;
     let kinds = settings.picture.candidates(partner);
@@ -308,9 +329,9 @@ pub fn find(
         .filter_map(|&k| k.second_foreground().map(|f| (k, f, true)));
     for (kind, foreground, is_second) in main.chain(second) {
         let picture = kind.view(detect_on);
-        match disks::detect(&picture, &settings.classes, settings.region, foreground) {
+        match disks::detect(&picture, &classes, region, foreground) {
             Ok(read) => {
-                let inside = disks::disks_in(&read, settings.region);
+                let inside = disks::disks_in(&read, region);
                 let to = if is_second {
                     &mut second_reads
                 } else {
@@ -345,7 +366,13 @@ pub fn find(
             disks::reread(&detect_on, found, disk).or(stands_out.then_some(*disk))
         });
     }
-    disks::keep_region(&mut detection, settings.region);
+    disks::keep_region(&mut detection, region);
+    let detect_on = if factor > 1.0 {
+        detection = detection.enlarged(factor, photo.width, photo.height);
+        picture_kind.view(photo)
+    } else {
+        detect_on
+    };
     if picture_kind == PictureKind::LightField {
         disks::drop_opaque(&mut detection, photo);
     }
@@ -407,6 +434,15 @@ pub fn find(
         rim_band_px,
     })
 }
+
+/// Disks are found on the picture shrunk by the smallest integer factor that brings the smallest
+/// class's lower radius to at most this, pixels. The rim search measures a rim's fall over ±1
+/// px: on a picture whose rims are blurred over several pixels (a large sensor behind a lens,
+/// or any picture enlarged) the real rims' falls shrink while the pixel noise's do not, and
+/// circles in a dark wall's noise pass (a bright-field photo enlarged 2× gained 76 such
+/// circles; enlarged 1.5×, none). Shrinking restores the rims' steepness and averages the
+/// noise down.
+const DETECTION_RADIUS_MAX_PX: f64 = 60.0;
 
 /// |Pearson r| of the two pictures' levels inside the disks above which the detection picture
 /// shows the stress picture's fringes.
@@ -476,7 +512,86 @@ fn outer_layers_box(disks: &[[f64; 3]]) -> Domain {
 
 #[cfg(test)]
 mod tests {
-    use super::outer_layers_box;
+    use super::*;
+
+    #[test]
+    fn large_disks_with_blurred_rims_are_found_on_the_shrunk_picture_in_full_pixels() {
+        // Five bright disks of radius 80 px whose rims ramp over 10 px, one cut by the right
+        // edge, on a dark background, above a wall whose level wanders by ±0.05 in blobs about
+        // 3 px across; every pixel carries noise of ±0.04 (hashes of the pixel's place). The
+        // smallest radius of the class, 70 px, has the picture shrunk twofold: read at full
+        // size, the rims' falls over ±1 px are no steeper than the wall's blobs, and three
+        // circles in the wall pass as disks.
+        let truth = [
+            [100.0, 100.0],
+            [280.0, 100.0],
+            [460.0, 100.0],
+            [190.0, 280.0],
+            [540.0, 280.0],
+        ];
+        let (width, height) = (580, 620);
+        let data = (0..width * height)
+            .map(|k| {
+                let (x, y) = ((k % width) as f64 + 0.5, (k / width) as f64 + 0.5);
+                let d = truth
+                    .iter()
+                    .map(|c| (x - c[0]).hypot(y - c[1]))
+                    .fold(f64::INFINITY, f64::min);
+                let face = ((80.0 - d) / 10.0 + 0.5).clamp(0.0, 1.0);
+                let noise = ((k as u64).wrapping_mul(2_654_435_761) % 1000) as f64 / 1000.0;
+                let wall = if y > 380.0 {
+                    let h = |i: i64, j: i64| {
+                        ((i.wrapping_mul(73_856_093) ^ j.wrapping_mul(19_349_663)).rem_euclid(1000))
+                            as f64
+                            / 1000.0
+                            - 0.5
+                    };
+                    let (u, v) = (x / 3.0, y / 3.0);
+                    let (i, j) = (u.floor() as i64, v.floor() as i64);
+                    let (a, b) = (u - u.floor(), v - v.floor());
+                    0.1 * ((1.0 - a) * (1.0 - b) * h(i, j)
+                        + a * (1.0 - b) * h(i + 1, j)
+                        + (1.0 - a) * b * h(i, j + 1)
+                        + a * b * h(i + 1, j + 1))
+                } else {
+                    0.0
+                };
+                (0.1 + 0.7 * face + 0.08 * (noise - 0.5) + wall) as f32
+            })
+            .collect();
+        let image = GreyImage {
+            width,
+            height,
+            data,
+        };
+        let classes = vec![RadiusRange {
+            min: 70.0,
+            max: 90.0,
+        }];
+        let settings = DetectSettings {
+            contacts: ContactRule {
+                tol_px: contacts::default_tol_px(&classes),
+                wall_tol_px: contacts::default_wall_tol_px(&classes),
+                gap_px: None,
+                g2_min: None,
+                darkness_max: None,
+            },
+            classes,
+            region: Region::Everything,
+            picture: PictureKind::BrightField,
+        };
+        let found = find(&image, &image, false, &settings).unwrap();
+        let disks = &found.detection.disks;
+        assert_eq!(disks.len(), truth.len(), "{disks:?}");
+        for [x, y] in truth {
+            let d = disks
+                .iter()
+                .find(|d| (d.circle.x - x).hypot(d.circle.y - y) < 0.5)
+                .unwrap_or_else(|| panic!("({x}, {y}) within 0.5 px: {disks:?}"));
+            assert!((d.circle.r - 80.0).abs() < 0.5, "{d:?}");
+            assert_eq!(d.edge, x + 80.0 > width as f64, "{d:?}");
+        }
+    }
 
     #[test]
     fn a_disk_squeezed_past_two_walls_does_not_move_the_sides() {

@@ -10,21 +10,22 @@
 //!    check or stay lone, and disks of the wrong size are not found at all. Circles much
 //!    larger than the disks, drawn around groups of them, can cover as much, so the bin taken
 //!    is the smallest covering [`GOOD_COVER`] of the most, or the local maximum above it.
-//! 2. **One detection** with that bin's model over [r / [`SPAN`], r · SPAN] gives the radii of
-//!    the disks, in the picture's centred window of [`WIDE_WINDOW_DIAMETERS`] (the whole
+//! 2. **One detection** with that bin's model over [r / [`SPAN`], r · SPAN] (as
+//!    [`WIDE_CLASSES`] classes of equal ratio) gives the radii of the disks, in the picture's centred window of [`WIDE_WINDOW_DIAMETERS`] (the whole
 //!    picture where that holds fewer than [`MIN_WIDE_DISKS`]), shrunk (block means) until r
 //!    is about [`WIDE_RADIUS_PX`]: a rim fit there is good to a few hundredths of the radius,
 //!    well inside the classes' slack, at a fraction of the cost of the full picture.
 //! 3. **The classes**: the log-radii are split in two where the within-group variance is least
 //!    (Otsu's rule); two classes are kept when both hold [`MIN_CLASS_SHARE`] of the disks and
 //!    their medians lie [`MIN_SEPARATION`] pooled robust standard deviations apart, otherwise
-//!    one. A group holding less than [`MIN_CLASS_AREA_SHARE`] of the disks' area is set aside
-//!    (small circles found on marks or fringes) and the rest split again. Each class spans its
-//!    median log-radius ± [`RANGE_SIGMAS`] robust standard deviations, at least ±
-//!    [`MIN_RANGE_HALF`].
+//!    one; medians and spreads weigh each circle by its area (a small circle on a rim or in a
+//!    fringe counts for little). A group holding less than [`MIN_CLASS_AREA_SHARE`] of the
+//!    disks' area is set aside (small circles found on marks or fringes) and the rest split
+//!    again. Each class spans its median log-radius ± [`RANGE_SIGMAS`] robust standard
+//!    deviations, at least ± [`MIN_RANGE_HALF`].
 
 use super::disks::{self, RadiusRange, Region};
-use super::{median, robust_spread, DetectError, PictureKind};
+use super::{DetectError, PictureKind};
 use crate::picture::GreyImage;
 use rayon::prelude::*;
 
@@ -32,8 +33,10 @@ use rayon::prelude::*;
 pub const SCAN_FIRST_PX: f64 = 4.0;
 /// Ratio of consecutive radius bins.
 const SCAN_STEP: f64 = 1.25;
-/// Each bin is searched on a picture shrunk until its radius is about this, pixels.
-const SCAN_RADIUS_PX: f64 = 6.0;
+/// Each bin is searched on a picture shrunk until its radius is about this, pixels (at 6 px
+/// the bins of a dark-field photo shrunk twofold, disks of 10–16 px, covered a fifth of what
+/// they cover at 8).
+const SCAN_RADIUS_PX: f64 = 8.0;
 /// Each bin is searched in the picture's centred window of this many of its diameters a side
 /// (the whole picture for large disks): several hundred disks, at a cost that does not grow
 /// with the picture.
@@ -51,6 +54,10 @@ const WIDE_RADIUS_PX: f64 = 20.0;
 const WIDE_WINDOW_DIAMETERS: f64 = 12.0;
 /// … and on the whole picture where the window holds fewer disks than this.
 const MIN_WIDE_DISKS: usize = 60;
+/// That detection's span is searched as this many classes of equal ratio: the transform finds
+/// small disks poorly over a range three times wide (on rendered dark-field pictures of disks
+/// of 9–13 px it found 19 of about 200).
+const WIDE_CLASSES: usize = 3;
 /// The chosen bin is the first that covers this fraction of the most any bin covers (then up
 /// to its local maximum).
 const GOOD_COVER: f64 = 0.5;
@@ -182,13 +189,20 @@ fn wide_radii(
 ) -> Result<Vec<f64>, DetectError> {
     let factor = (best_radius / WIDE_RADIUS_PX).floor().max(1.0);
     let side = image.width.min(image.height) as f64;
-    let class = RadiusRange {
-        min: (best_radius / SPAN / factor).max(SCAN_FIRST_PX),
-        max: (best_radius * SPAN).min(side / 2.0) / factor,
-    };
+    let (min, max) = (
+        (best_radius / SPAN / factor).max(SCAN_FIRST_PX),
+        (best_radius * SPAN).min(side / 2.0) / factor,
+    );
+    let step = (max / min).powf(1.0 / WIDE_CLASSES as f64);
+    let classes: Vec<RadiusRange> = (0..WIDE_CLASSES)
+        .map(|k| RadiusRange {
+            min: min * step.powi(k as i32),
+            max: min * step.powi(k as i32 + 1),
+        })
+        .collect();
     let mut found = disks::detect(
         &picture.view(&image.shrunk(factor as usize)),
-        &[class],
+        &classes,
         Region::LargestCluster,
         picture.foreground(),
     )?;
@@ -233,10 +247,9 @@ pub fn classes(radii: &[f64]) -> Vec<RadiusRange> {
     let mut out: Vec<RadiusRange> = groups
         .iter()
         .map(|g| {
-            let logs: Vec<f64> = g.iter().map(|r| r.ln()).collect();
             let (centre, half) = (
-                median(&logs),
-                (RANGE_SIGMAS * robust_spread(&logs)).max(MIN_RANGE_HALF),
+                area_median(g),
+                (RANGE_SIGMAS * area_spread(g)).max(MIN_RANGE_HALF),
             );
             RadiusRange {
                 min: (centre - half).exp(),
@@ -269,16 +282,51 @@ fn otsu_split(radii: &[f64]) -> Option<usize> {
         .map(|k| (k, within(&logs[..k]) + within(&logs[k..])))
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(k, _)| k)
-        .filter(|&k| separation(&logs[..k], &logs[k..]) >= MIN_SEPARATION)
+        .filter(|&k| separation(&radii[..k], &radii[k..]) >= MIN_SEPARATION)
 }
 
-/// How far apart the ascending groups `a` and `b` lie: the gap between their medians in pooled
-/// robust standard deviations (so that a stray circle found on a mark does not merge two sizes).
+/// How far apart the groups of ascending radii `a` and `b` lie: the gap between their
+/// log-radii's area medians in pooled area spreads (so that a stray circle found on a mark does
+/// not merge two sizes).
 fn separation(a: &[f64], b: &[f64]) -> f64 {
     let (na, nb) = (a.len() as f64, b.len() as f64);
-    let pooled =
-        ((na * robust_spread(a).powi(2) + nb * robust_spread(b).powi(2)) / (na + nb)).sqrt();
-    (median(b) - median(a)) / pooled.max(MIN_SPREAD)
+    let pooled = ((na * area_spread(a).powi(2) + nb * area_spread(b).powi(2)) / (na + nb)).sqrt();
+    (area_median(b) - area_median(a)) / pooled.max(MIN_SPREAD)
+}
+
+/// The median of `values` weighted by `weights`: the least value with half the weight at or
+/// below it.
+fn weighted_median(mut pairs: Vec<(f64, f64)>) -> f64 {
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let half = 0.5 * pairs.iter().map(|p| p.1).sum::<f64>();
+    let mut sum = 0.0;
+    for (value, weight) in &pairs {
+        sum += weight;
+        if sum >= half {
+            return *value;
+        }
+    }
+    pairs.last().map_or(0.0, |p| p.0)
+}
+
+/// The median of the log-radii of `radii` weighted by each disk's area r²: the sizes by the
+/// packing they cover, in which small circles found on rims and in fringes count for little (on
+/// a dark-field photo shrunk twofold, 24 of the 51 circles of the smaller size were such).
+fn area_median(radii: &[f64]) -> f64 {
+    weighted_median(radii.iter().map(|r| (r.ln(), r * r)).collect())
+}
+
+/// The robust standard deviation of the log-radii of `radii` about [`area_median`]: 1.4826 ×
+/// their area-weighted median absolute deviation.
+fn area_spread(radii: &[f64]) -> f64 {
+    let centre = area_median(radii);
+    1.4826
+        * weighted_median(
+            radii
+                .iter()
+                .map(|r| ((r.ln() - centre).abs(), r * r))
+                .collect(),
+        )
 }
 
 #[cfg(test)]
