@@ -2,12 +2,14 @@
 //! `shared/bench` they are measured against — the Python cluster sweep ([`python`]) and the
 //! LAMMPS run of the same DEM system ([`lammps`]); and the scoring of the image pipeline on real
 //! photographs against their references ([`photos`]), with how far a PeGS reference reproduces
-//! from its own photo by its own recipe ([`pegs_recipe`]).
+//! from its own photo by its own recipe ([`pegs_recipe`]), and on variants of those photos
+//! ([`variants`]).
 
 pub mod lammps;
 pub mod pegs_recipe;
 pub mod photos;
 pub mod python;
+pub mod variants;
 
 use std::path::PathBuf;
 use std::time::Instant;

@@ -44,6 +44,10 @@ pub enum Which {
     /// The image pipeline on real photographs listed in DIR/cases.csv, scored against their
     /// references (disks, contacts, G² and force ranks, time), with a floor not to fall below.
     Photos(super::bench_photos::PhotosBench),
+    /// Each photo of DIR/cases.csv with a reference, rotated 12°, halved and vignetted, written
+    /// with its moved reference and a cases.csv for `bench photos` (pictures no setting was
+    /// tuned to).
+    Variants(super::bench_variants::VariantsBench),
 }
 
 /// Arguments of `photonet bench render`.
@@ -106,6 +110,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         Which::Render(r) => render(r),
         Which::Detect(d) => super::bench_detect::run(d),
         Which::Photos(p) => super::bench_photos::run(p),
+        Which::Variants(v) => super::bench_variants::run(v),
     }
 }
 

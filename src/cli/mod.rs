@@ -5,6 +5,7 @@ mod analyze;
 mod bench;
 mod bench_detect;
 mod bench_photos;
+mod bench_variants;
 mod calibrate;
 mod demo;
 mod detect;

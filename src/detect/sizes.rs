@@ -9,7 +9,9 @@
 //!    touching disks) found in it: circles in the gaps or in a disk's fringes fail the rim
 //!    check or stay lone, and disks of the wrong size are not found at all. Circles much
 //!    larger than the disks, drawn around groups of them, can cover as much, so the bin taken
-//!    is the smallest covering [`GOOD_COVER`] of the most, or the local maximum above it.
+//!    is the smallest covering [`GOOD_COVER`] of the most, or the local maximum above it; the
+//!    most is taken among the bins that found [`MIN_PACKING_DISKS`], where there are such (the
+//!    circles around groups are few).
 //! 2. **One detection** with that bin's model over [r / [`SPAN`], r · SPAN] (as
 //!    [`WIDE_CLASSES`] classes of equal ratio) gives the radii of the disks, in the picture's centred window of [`WIDE_WINDOW_DIAMETERS`] (the whole
 //!    picture where that holds fewer than [`MIN_WIDE_DISKS`]), shrunk (block means) until r
@@ -61,6 +63,10 @@ const WIDE_CLASSES: usize = 3;
 /// The chosen bin is the first that covers this fraction of the most any bin covers (then up
 /// to its local maximum).
 const GOOD_COVER: f64 = 0.5;
+/// A bin that found at least this many disks found a packing's worth; the most any bin covers
+/// is taken among those where there are such (on `test2` vignetted, five circles of 142 px drawn
+/// around groups of its 21 disks covered 45% of the picture, its disks' bin 20%).
+const MIN_PACKING_DISKS: usize = 10;
 /// Fewest disks a bin and the classes are estimated from.
 const MIN_DISKS: usize = 5;
 /// Each of two classes holds at least this fraction of the disks …
@@ -105,7 +111,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
         radii.push(radii[radii.len() - 1] * SCAN_STEP);
     }
     // Per bin: its radius and, for the model that covered most, that area and the model.
-    let scan: Vec<(f64, f64, PictureKind)> = radii
+    let scan: Vec<(f64, f64, PictureKind, usize)> = radii
         .par_iter()
         .map(|&radius| {
             let factor = (radius / SCAN_RADIUS_PX).floor().max(1.0);
@@ -113,7 +119,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
             let window = image.centre_crop(side, side);
             let window_area = (window.width * window.height) as f64;
             let shrunk = window.shrunk(factor as usize);
-            let mut bin = (radius, 0.0, models[0]);
+            let mut bin = (radius, 0.0, models[0], 0);
             for &kind in models {
                 let class = RadiusRange {
                     min: radius / SCAN_STEP / factor,
@@ -135,7 +141,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
                     .sum::<f64>()
                     / window_area;
                 if found.disks.len() >= MIN_DISKS && covered > bin.1 {
-                    bin = (radius, covered, kind);
+                    bin = (radius, covered, kind, found.disks.len());
                 }
             }
             bin
@@ -148,7 +154,14 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     // The smallest bin that covers a good part of the most any bin covers, then up to its
     // local maximum: a few large circles drawn around groups of disks can cover as much as the
     // disks themselves, small circles in fringes never do.
-    let most = scan.iter().map(|b| b.1).fold(0.0, f64::max);
+    // The most is taken over the bins that found a packing's worth of disks, where there are
+    // such: circles drawn around groups of disks are few.
+    let many = |b: &&(f64, f64, PictureKind, usize)| b.3 >= MIN_PACKING_DISKS;
+    let most = if scan.iter().any(|b| many(&b)) {
+        scan.iter().filter(many).map(|b| b.1).fold(0.0, f64::max)
+    } else {
+        scan.iter().map(|b| b.1).fold(0.0, f64::max)
+    };
     if most <= 0.0 {
         return Err(no_sizes(0));
     }
@@ -158,7 +171,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     while k + 1 < scan.len() && scan[k + 1].1 > scan[k].1 {
         k += 1;
     }
-    let (best_radius, _, picture) = scan[k];
+    let (best_radius, _, picture, _) = scan[k];
 
     // The radii, from the centred window first and from the whole picture where the window
     // holds too few disks (a packing off the picture's centre).
