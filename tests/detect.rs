@@ -1204,11 +1204,9 @@ fn track_keeps_each_disks_id_through_a_compression() {
 }
 
 /// Small bidisperse disks (radii 9.2 and 12.8 px, then 10.8 and 15.2) in a dark-field picture
-/// whose rims glow, JPEG-compressed: the estimate finds both sizes. The transform found 19 of
-/// about 200 such disks over the estimate's range three times wide (it now searches it as three
-/// classes), and the circles found on the glowing rims, a tail of the smaller size's radii,
-/// had merged the two sizes into one class of 1.4–63 px (the classes now weigh each circle by
-/// its area).
+/// whose rims glow, JPEG-compressed: the estimate finds both sizes. Over the estimate's range
+/// three times wide the transform found 19 of the 200 disks at the first size, whose radii gave
+/// one class of 1.4–63 px (it now searches the range as three classes).
 #[test]
 fn the_sizes_of_small_disks_are_estimated_on_a_dark_field_picture_with_glowing_rims() {
     use photonet::detect::{sizes, PictureKind};

@@ -10,7 +10,7 @@ use super::output::OutputDir;
 use super::progress;
 use super::simulate::{self, SimulateArgs, SystemName};
 use crate::analysis::Report;
-use crate::detect::contacts::{self, ContactRule};
+use crate::detect::contacts::ContactRule;
 use crate::detect::disks::{RadiusRange, Region};
 use crate::detect::{DetectSettings, PictureKind};
 use crate::frame::Frame;
@@ -177,13 +177,7 @@ fn photograph(
     let smallest = crate::detect::disks::smallest_diameter(&classes);
     let settings = Settings {
         detect: DetectSettings {
-            contacts: ContactRule {
-                tol_px: contacts::default_tol_px(&classes),
-                wall_tol_px: contacts::default_wall_tol_px(&classes),
-                gap_px: None,
-                g2_min: None,
-                darkness_max: None,
-            },
+            contacts: ContactRule::defaults(&classes),
             classes,
             region: Region::LargestCluster,
             picture: PictureKind::BrightField,

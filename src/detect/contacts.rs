@@ -124,6 +124,20 @@ pub struct ContactRule {
     pub darkness_max: Option<f64>,
 }
 
+impl ContactRule {
+    /// The default rule for disks of `classes`: [`default_tol_px`], [`default_wall_tol_px`], the
+    /// gap measured on the disks, no G² or gap test of its own.
+    pub fn defaults(classes: &[RadiusRange]) -> ContactRule {
+        ContactRule {
+            tol_px: default_tol_px(classes),
+            wall_tol_px: default_wall_tol_px(classes),
+            gap_px: None,
+            g2_min: None,
+            darkness_max: None,
+        }
+    }
+}
+
 /// Intensity levels of the detection image: inside disks and in the gaps between them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PictureLevels {

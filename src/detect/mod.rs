@@ -439,9 +439,9 @@ pub fn find(
 /// class's lower radius to at most this, pixels. The rim search measures a rim's fall over ±1
 /// px: on a picture whose rims are blurred over several pixels (a large sensor behind a lens,
 /// or any picture enlarged) the real rims' falls shrink while the pixel noise's do not, and
-/// circles in a dark wall's noise pass (a bright-field photo enlarged 2× gained 76 such
-/// circles; enlarged 1.5×, none). Shrinking restores the rims' steepness and averages the
-/// noise down.
+/// circles in a dark wall's noise pass (a bright-field photo of 208 disks enlarged 2.7× gave 297,
+/// the extra ones in its walls). Shrinking restores the rims' steepness and averages the noise
+/// down.
 const DETECTION_RADIUS_MAX_PX: f64 = 60.0;
 
 /// |Pearson r| of the two pictures' levels inside the disks above which the detection picture
@@ -569,13 +569,7 @@ mod tests {
             max: 90.0,
         }];
         let settings = DetectSettings {
-            contacts: ContactRule {
-                tol_px: contacts::default_tol_px(&classes),
-                wall_tol_px: contacts::default_wall_tol_px(&classes),
-                gap_px: None,
-                g2_min: None,
-                darkness_max: None,
-            },
+            contacts: ContactRule::defaults(&classes),
             classes,
             region: Region::Everything,
             picture: PictureKind::BrightField,

@@ -58,7 +58,7 @@ const WIDE_WINDOW_DIAMETERS: f64 = 12.0;
 const MIN_WIDE_DISKS: usize = 60;
 /// That detection's span is searched as this many classes of equal ratio: the transform finds
 /// small disks poorly over a range three times wide (on rendered dark-field pictures of disks
-/// of 9–13 px it found 19 of about 200).
+/// of 9–13 px it found 19 of 200).
 const WIDE_CLASSES: usize = 3;
 /// The chosen bin is the first that covers this fraction of the most any bin covers (then up
 /// to its local maximum).
@@ -101,6 +101,16 @@ pub struct SizeEstimate {
     pub radii: Vec<f64>,
 }
 
+/// One radius bin of the scan: for the model that covered most, the area fraction of the
+/// window its packing's disks cover, the model and how many disks it found.
+#[derive(Clone, Copy)]
+struct Bin {
+    radius: f64,
+    covered: f64,
+    picture: PictureKind,
+    disks: usize,
+}
+
 /// Estimates the size classes of the disks on `image` with each of `models` (each on its
 /// [`PictureKind::view`], as in [`super::find`]).
 pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimate, DetectError> {
@@ -110,8 +120,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     while radii[radii.len() - 1] * SCAN_STEP <= last {
         radii.push(radii[radii.len() - 1] * SCAN_STEP);
     }
-    // Per bin: its radius and, for the model that covered most, that area and the model.
-    let scan: Vec<(f64, f64, PictureKind, usize)> = radii
+    let scan: Vec<Bin> = radii
         .par_iter()
         .map(|&radius| {
             let factor = (radius / SCAN_RADIUS_PX).floor().max(1.0);
@@ -119,7 +128,12 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
             let window = image.centre_crop(side, side);
             let window_area = (window.width * window.height) as f64;
             let shrunk = window.shrunk(factor as usize);
-            let mut bin = (radius, 0.0, models[0], 0);
+            let mut bin = Bin {
+                radius,
+                covered: 0.0,
+                picture: models[0],
+                disks: 0,
+            };
             for &kind in models {
                 let class = RadiusRange {
                     min: radius / SCAN_STEP / factor,
@@ -140,8 +154,13 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
                     .map(|d| std::f64::consts::PI * (d.circle.r * factor).powi(2))
                     .sum::<f64>()
                     / window_area;
-                if found.disks.len() >= MIN_DISKS && covered > bin.1 {
-                    bin = (radius, covered, kind, found.disks.len());
+                if found.disks.len() >= MIN_DISKS && covered > bin.covered {
+                    bin = Bin {
+                        radius,
+                        covered,
+                        picture: kind,
+                        disks: found.disks.len(),
+                    };
                 }
             }
             bin
@@ -153,25 +172,28 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     };
     // The smallest bin that covers a good part of the most any bin covers, then up to its
     // local maximum: a few large circles drawn around groups of disks can cover as much as the
-    // disks themselves, small circles in fringes never do.
-    // The most is taken over the bins that found a packing's worth of disks, where there are
-    // such: circles drawn around groups of disks are few.
-    let many = |b: &&(f64, f64, PictureKind, usize)| b.3 >= MIN_PACKING_DISKS;
-    let most = if scan.iter().any(|b| many(&b)) {
-        scan.iter().filter(many).map(|b| b.1).fold(0.0, f64::max)
-    } else {
-        scan.iter().map(|b| b.1).fold(0.0, f64::max)
-    };
+    // disks themselves, small circles in fringes never do. The most is taken over the bins
+    // that found a packing's worth of disks, where there are such: those circles are few.
+    let packing = scan.iter().any(|b| b.disks >= MIN_PACKING_DISKS);
+    let most = scan
+        .iter()
+        .filter(|b| !packing || b.disks >= MIN_PACKING_DISKS)
+        .map(|b| b.covered)
+        .fold(0.0, f64::max);
     if most <= 0.0 {
         return Err(no_sizes(0));
     }
-    let Some(mut k) = scan.iter().position(|b| b.1 >= GOOD_COVER * most) else {
+    let Some(mut k) = scan.iter().position(|b| b.covered >= GOOD_COVER * most) else {
         return Err(no_sizes(0));
     };
-    while k + 1 < scan.len() && scan[k + 1].1 > scan[k].1 {
+    while k + 1 < scan.len() && scan[k + 1].covered > scan[k].covered {
         k += 1;
     }
-    let (best_radius, _, picture, _) = scan[k];
+    let Bin {
+        radius: best_radius,
+        picture,
+        ..
+    } = scan[k];
 
     // The radii, from the centred window first and from the whole picture where the window
     // holds too few disks (a packing off the picture's centre).
@@ -307,7 +329,7 @@ fn separation(a: &[f64], b: &[f64]) -> f64 {
     (area_median(b) - area_median(a)) / pooled.max(MIN_SPREAD)
 }
 
-/// The median of `values` weighted by `weights`: the least value with half the weight at or
+/// The median of the (value, weight) `pairs`: the least value with half the weight at or
 /// below it.
 fn weighted_median(mut pairs: Vec<(f64, f64)>) -> f64 {
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -324,7 +346,7 @@ fn weighted_median(mut pairs: Vec<(f64, f64)>) -> f64 {
 
 /// The median of the log-radii of `radii` weighted by each disk's area r²: the sizes by the
 /// packing they cover, in which small circles found on rims and in fringes count for little (on
-/// a dark-field photo shrunk twofold, 24 of the 51 circles of the smaller size were such).
+/// Bellybutton's dark-field photo halved, 26 of the 50 circles of the smaller size were such).
 fn area_median(radii: &[f64]) -> f64 {
     weighted_median(radii.iter().map(|r| (r.ln(), r * r)).collect())
 }
@@ -414,6 +436,27 @@ mod tests {
         assert_eq!(two.len(), 2, "{two:?}");
         assert!(two[0].min > 44.0 && two[0].max > 52.3, "{two:?}");
         assert!(two[1].min < 72.8 && two[1].max > 74.0, "{two:?}");
+    }
+
+    #[test]
+    fn circles_on_glowing_rims_weigh_little_and_do_not_merge_two_sizes() {
+        // The radii found on Bellybutton's dark-field photo halved (`bench variants`): 26
+        // small circles on glowing rims (6.5–10.5 px) below 24 disks of about 11 px, then 38
+        // of about 15.5 px. By count the tail widens the smaller group until the two sizes are
+        // not apart (one class of 1.7–72 px); by area they are.
+        let radii = [
+            6.52, 6.55, 6.71, 7.01, 7.21, 7.24, 7.29, 7.44, 7.52, 7.65, 7.7, 7.81, 7.84, 7.96,
+            7.98, 8.28, 8.3, 8.65, 8.79, 8.97, 9.02, 9.33, 9.38, 9.44, 9.75, 10.07, 10.58, 10.89,
+            10.9, 10.91, 10.93, 10.96, 10.98, 10.99, 11.0, 11.04, 11.06, 11.08, 11.08, 11.09, 11.1,
+            11.15, 11.16, 11.16, 11.16, 11.18, 11.18, 11.2, 12.74, 13.17, 15.06, 15.12, 15.12,
+            15.14, 15.21, 15.26, 15.27, 15.28, 15.28, 15.28, 15.29, 15.29, 15.31, 15.32, 15.33,
+            15.33, 15.37, 15.4, 15.41, 15.42, 15.43, 15.45, 15.46, 15.47, 15.48, 15.48, 15.48,
+            15.5, 15.5, 15.5, 15.51, 15.53, 15.58, 15.61, 15.62, 15.63, 15.65, 15.66,
+        ];
+        let two = classes(&radii);
+        assert_eq!(two.len(), 2, "{two:?}");
+        assert!(two[0].min <= 11.0 && 11.0 <= two[0].max, "{two:?}");
+        assert!(two[1].min <= 15.5 && 15.5 <= two[1].max, "{two:?}");
     }
 
     #[test]

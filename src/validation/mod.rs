@@ -13,7 +13,7 @@ pub mod look;
 
 use crate::analysis::network::{Network, SideRule, SpanRule};
 use crate::analysis::sweep::{self, Levels};
-use crate::detect::contacts::{self, ContactRule};
+use crate::detect::contacts::ContactRule;
 use crate::detect::disks::{RadiusRange, Region};
 use crate::detect::{DetectSettings, PictureKind};
 use crate::frame::Frame;
@@ -416,13 +416,7 @@ pub fn settings(case: &Case, calibration: Option<Calibration>, optics: Option<Op
             classes: classes.clone(),
             region: Region::LargestCluster,
             picture,
-            contacts: ContactRule {
-                tol_px: contacts::default_tol_px(&classes),
-                wall_tol_px: contacts::default_wall_tol_px(&classes),
-                gap_px: None,
-                g2_min: None,
-                darkness_max: None,
-            },
+            contacts: ContactRule::defaults(&classes),
         },
         stress: StressSettings {
             margin_px: case
