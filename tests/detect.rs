@@ -1203,14 +1203,16 @@ fn track_keeps_each_disks_id_through_a_compression() {
     assert_eq!(swapped, 0);
 }
 
-/// Small bidisperse disks (radii 9.2 and 12.8 px, then 10.8 and 15.2) in a dark-field picture
-/// whose rims glow, JPEG-compressed: the estimate finds both sizes. Over the estimate's range
-/// three times wide the transform found 19 of the 200 disks at the first size, whose radii gave
-/// one class of 1.4–63 px (it now searches the range as three classes).
+/// Small bidisperse disks (radii 7.5 and 10.5 px, 9.2 and 12.8, then 10.8 and 15.2) in a
+/// dark-field picture whose rims glow, JPEG-compressed: the estimate finds both sizes. Over the
+/// estimate's range three times wide the transform found 19 of the 200 disks of 9.2 and 12.8
+/// px, whose radii gave one class of 1.4–63 px (it now searches the range as three classes);
+/// with the scan's small bins read at the picture's own scale, the disks of 7.5 and 10.5 px
+/// gave one class of 6.9–26.8 px (they are now enlarged to 12 px).
 #[test]
 fn the_sizes_of_small_disks_are_estimated_on_a_dark_field_picture_with_glowing_rims() {
     use photonet::detect::{sizes, PictureKind};
-    for (px_per_d, seed) in [(22.0, 3), (26.0, 4)] {
+    for (px_per_d, seed) in [(18.0, 5), (22.0, 3), (26.0, 4)] {
         let look = Case {
             px_per_d,
             size_ratio: 1.4,

@@ -92,11 +92,11 @@ pub struct Detection {
 }
 
 impl Detection {
-    /// The detection made on a picture shrunk by `factor` ([`GreyImage::shrunk`]), in the
-    /// pixels of the full picture, `width` × `height`: circles, parallax and rim rule scaled,
-    /// and the edge flags read again (the shrunk picture leaves out the partial blocks at its
-    /// right and bottom edges).
-    pub fn enlarged(mut self, factor: f64, width: usize, height: usize) -> Detection {
+    /// The detection made on a picture resized by 1/`factor` (shrunk where `factor` > 1,
+    /// enlarged where it is below 1), in the pixels of the full picture, `width` × `height`:
+    /// circles, parallax and rim rule scaled, and the edge flags read again (a shrunk picture
+    /// leaves out the partial blocks at its right and bottom edges).
+    pub fn in_full_pixels(mut self, factor: f64, width: usize, height: usize) -> Detection {
         let scale = |c: Circle| Circle {
             x: c.x * factor,
             y: c.y * factor,

@@ -206,7 +206,7 @@ pub enum DetectError {
         found: usize,
     },
     /// OpenCV failed.
-    #[error("OpenCV HoughCircles failed: {0}")]
+    #[error("OpenCV failed: {0}")]
     OpenCv(#[from] opencv::Error),
 }
 
@@ -299,10 +299,13 @@ pub fn find(
     // do. A light-field model sees a disk's outline, a bright-field one the edge of its face
     // inside a dark side wall, and at a container's walls only one of them shows.
     let photo = detect_on;
-    // Large disks are found on the picture shrunk to radii the rim search is made for.
-    let factor = (r_min / DETECTION_RADIUS_MAX_PX).ceil().max(1.0);
-    let shrunk = (factor > 1.0).then(|| photo.shrunk(factor as usize));
-    let detect_on = shrunk.as_ref().unwrap_or(photo);
+    // Large and small disks are found on the picture resized to radii the rim search is made
+    // for.
+    let factor = detection_factor(r_min, photo.width, photo.height);
+    let resized = (factor != 1.0)
+        .then(|| resized(photo, factor))
+        .transpose()?;
+    let detect_on = resized.as_ref().unwrap_or(photo);
     let classes: Vec<RadiusRange> = settings
         .classes
         .iter()
@@ -367,8 +370,8 @@ pub fn find(
         });
     }
     disks::keep_region(&mut detection, region);
-    let detect_on = if factor > 1.0 {
-        detection = detection.enlarged(factor, photo.width, photo.height);
+    let detect_on = if factor != 1.0 {
+        detection = detection.in_full_pixels(factor, photo.width, photo.height);
         picture_kind.view(photo)
     } else {
         detect_on
@@ -443,6 +446,68 @@ pub fn find(
 /// the extra ones in its walls). Shrinking restores the rims' steepness and averages the noise
 /// down.
 const DETECTION_RADIUS_MAX_PX: f64 = 60.0;
+/// Disks are found on the picture enlarged (bicubic) by the factor that brings the smallest
+/// class's lower radius up to this, pixels, where it is smaller. The rim search's scales are
+/// pixels (a fall over ±1 px, a search window of at least 3 px, a support tolerance of 1 px):
+/// about a small disk they span more of its rim and its texture, and circles straddling two
+/// disks gather support. Bellybutton's photo halved (radii 10–17 px), its sizes given, gave
+/// recall 0.83 and precision 0.88 read as it is, 0.89 / 0.94, 0.93 / 0.95, 0.97 / 0.98 and
+/// 0.98 / 0.98 enlarged beforehand by 1.25, 1.5, 1.75 and 2 (smallest radius 12, 14, 17 and
+/// 19 px), and 0.96 / 0.97 enlarged here.
+const DETECTION_RADIUS_MIN_PX: f64 = 16.0;
+/// The enlarged picture holds at most this many pixels (its copies, one per picture model,
+/// stay within a laptop's memory).
+const ENLARGED_PIXELS_MAX: f64 = 50e6;
+
+/// The picture's pixels per pixel of the picture the disks are found on ([`resized`]): an
+/// integer above 1 where the smallest class's lower radius `r_min` exceeds
+/// [`DETECTION_RADIUS_MAX_PX`], below 1 where it is under [`DETECTION_RADIUS_MIN_PX`] (at most
+/// [`ENLARGED_PIXELS_MAX`] pixels from `width` × `height`), 1 otherwise.
+fn detection_factor(r_min: f64, width: usize, height: usize) -> f64 {
+    if r_min > DETECTION_RADIUS_MAX_PX {
+        (r_min / DETECTION_RADIUS_MAX_PX).ceil()
+    } else {
+        enlargement(r_min, DETECTION_RADIUS_MIN_PX, width, height)
+    }
+}
+
+/// The factor (at most 1) that brings a radius `r` up to `target` pixels on a picture `width` ×
+/// `height` enlarged by its inverse, the enlarged picture at most [`ENLARGED_PIXELS_MAX`]: 1
+/// where `r` is no smaller than `target`.
+pub(super) fn enlargement(r: f64, target: f64, width: usize, height: usize) -> f64 {
+    let smallest = (width as f64 * height as f64 / ENLARGED_PIXELS_MAX).sqrt();
+    (r / target).max(smallest).min(1.0)
+}
+
+/// `photo` resized by 1/`factor` ([`detection_factor`]): shrunk by block means where `factor`
+/// is an integer above 1, enlarged by bicubic interpolation where it is below 1 (pixel (c, r)
+/// of the enlarged picture samples the photo at ((c + ½) `factor`, (r + ½) `factor`)).
+pub(super) fn resized(photo: &GreyImage, factor: f64) -> Result<GreyImage, DetectError> {
+    if factor >= 1.0 {
+        return Ok(photo.shrunk(factor as usize));
+    }
+    use opencv::prelude::*;
+    let full = opencv::core::Mat::new_rows_cols_with_data(
+        photo.height as i32,
+        photo.width as i32,
+        &photo.data,
+    )?;
+    let mut large = opencv::core::Mat::default();
+    // With no size given, OpenCV maps the pixels by exactly this scale.
+    opencv::imgproc::resize(
+        &full,
+        &mut large,
+        opencv::core::Size::new(0, 0),
+        1.0 / factor,
+        1.0 / factor,
+        opencv::imgproc::INTER_CUBIC,
+    )?;
+    Ok(GreyImage {
+        width: large.cols() as usize,
+        height: large.rows() as usize,
+        data: large.data_typed::<f32>()?.to_vec(),
+    })
+}
 
 /// |Pearson r| of the two pictures' levels inside the disks above which the detection picture
 /// shows the stress picture's fringes.
@@ -514,6 +579,97 @@ fn outer_layers_box(disks: &[[f64; 3]]) -> Domain {
 mod tests {
     use super::*;
 
+    /// Smooth noise in [−½, ½] at (x, y): blobs about `cell` pixels across (hashes of a grid
+    /// interpolated bilinearly).
+    fn blobs(x: f64, y: f64, cell: f64) -> f64 {
+        let h = |i: i64, j: i64| {
+            ((i.wrapping_mul(73_856_093) ^ j.wrapping_mul(19_349_663)).rem_euclid(1000)) as f64
+                / 1000.0
+                - 0.5
+        };
+        let (u, v) = (x / cell, y / cell);
+        let (i, j) = (u.floor() as i64, v.floor() as i64);
+        let (a, b) = (u - u.floor(), v - v.floor());
+        (1.0 - a) * (1.0 - b) * h(i, j)
+            + a * (1.0 - b) * h(i + 1, j)
+            + (1.0 - a) * b * h(i, j + 1)
+            + a * b * h(i + 1, j + 1)
+    }
+
+    #[test]
+    fn small_textured_disks_are_found_on_the_enlarged_picture_in_full_pixels() {
+        // A triangular crystal of bright disks of radius 9 px, 0.6 px apart, on a dark
+        // background; their faces are mottled by dark blobs about 3 px across, as deep as a
+        // third of the face's level (scratches, dirt, the glow of a dark field), and every pixel
+        // carries noise of ±0.02. The class's smallest radius, 8 px, has the picture enlarged
+        // twofold.
+        let (width, height) = (200, 180);
+        let pitch = 18.6;
+        let mut truth = Vec::new();
+        for row in 0..9 {
+            for col in 0..10 {
+                let x = 15.0 + pitch * (col as f64 + 0.5 * (row % 2) as f64);
+                let y = 15.0 + pitch * 0.75f64.sqrt() * row as f64;
+                if x + 9.0 < width as f64 && y + 9.0 < height as f64 {
+                    truth.push([x, y]);
+                }
+            }
+        }
+        let data = (0..width * height)
+            .map(|k| {
+                let (x, y) = ((k % width) as f64 + 0.5, (k / width) as f64 + 0.5);
+                let d = truth
+                    .iter()
+                    .map(|c| (x - c[0]).hypot(y - c[1]))
+                    .fold(f64::INFINITY, f64::min);
+                let face = (9.0 - d + 0.5).clamp(0.0, 1.0);
+                let mottle = 1.0 - (0.33 * (2.0 * blobs(x, y, 3.0)).abs());
+                let noise = ((k as u64).wrapping_mul(2_654_435_761) % 1000) as f64 / 1000.0;
+                (0.05 + 0.7 * face * mottle + 0.04 * (noise - 0.5)) as f32
+            })
+            .collect();
+        let image = GreyImage {
+            width,
+            height,
+            data,
+        };
+        let classes = vec![RadiusRange {
+            min: 8.0,
+            max: 10.5,
+        }];
+        assert_eq!(detection_factor(8.0, width, height), 0.5);
+        let settings = DetectSettings {
+            contacts: ContactRule::defaults(&classes),
+            classes,
+            region: Region::Everything,
+            picture: PictureKind::BrightField,
+        };
+        // Placed: centre and radius within 0.3 px of a disk's.
+        let placed = |disks: &[disks::Disk]| {
+            truth
+                .iter()
+                .filter(|[x, y]| {
+                    disks.iter().any(|d| {
+                        (d.circle.x - x).hypot(d.circle.y - y) < 0.3
+                            && (d.circle.r - 9.0).abs() < 0.3
+                    })
+                })
+                .count()
+        };
+        let found = find(&image, &image, false, &settings).unwrap().detection;
+        assert_eq!(found.disks.len(), truth.len(), "{:?}", found.disks);
+        assert_eq!(placed(&found.disks), truth.len(), "{:?}", found.disks);
+        // Read as it is, the same picture places 38 of the 86.
+        let raw = disks::detect(
+            &image,
+            &settings.classes,
+            Region::Everything,
+            Foreground::LocalMean,
+        )
+        .unwrap();
+        assert!(placed(&raw.disks) < truth.len() / 2, "{:?}", raw.disks);
+    }
+
     #[test]
     fn large_disks_with_blurred_rims_are_found_on_the_shrunk_picture_in_full_pixels() {
         // Five bright disks of radius 80 px whose rims ramp over 10 px, one cut by the right
@@ -540,19 +696,7 @@ mod tests {
                 let face = ((80.0 - d) / 10.0 + 0.5).clamp(0.0, 1.0);
                 let noise = ((k as u64).wrapping_mul(2_654_435_761) % 1000) as f64 / 1000.0;
                 let wall = if y > 380.0 {
-                    let h = |i: i64, j: i64| {
-                        ((i.wrapping_mul(73_856_093) ^ j.wrapping_mul(19_349_663)).rem_euclid(1000))
-                            as f64
-                            / 1000.0
-                            - 0.5
-                    };
-                    let (u, v) = (x / 3.0, y / 3.0);
-                    let (i, j) = (u.floor() as i64, v.floor() as i64);
-                    let (a, b) = (u - u.floor(), v - v.floor());
-                    0.1 * ((1.0 - a) * (1.0 - b) * h(i, j)
-                        + a * (1.0 - b) * h(i + 1, j)
-                        + (1.0 - a) * b * h(i, j + 1)
-                        + a * b * h(i + 1, j + 1))
+                    0.1 * blobs(x, y, 3.0)
                 } else {
                     0.0
                 };

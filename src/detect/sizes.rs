@@ -4,7 +4,8 @@
 //! 1. **A scan of radius bins** r_k = [`SCAN_FIRST_PX`] · q^k, q = [`SCAN_STEP`], up to a
 //!    quarter of the picture's shorter side. Each bin, as the class [r_k / q, r_k q], is
 //!    detected by every picture model asked for, on the picture shrunk (block means) until
-//!    r_k is about [`SCAN_RADIUS_PX`]: the scan costs about as much as one detection of the
+//!    r_k is about [`SCAN_RADIUS_PX`], bins under [`SCAN_ENLARGED_RADIUS_PX`] enlarged to it
+//!    (bicubic): the scan costs about as much as one detection of the
 //!    smallest bin. A bin's score is the area of the packing's disks (the largest cluster of
 //!    touching disks) found in it: circles in the gaps or in a disk's fringes fail the rim
 //!    check or stay lone, and disks of the wrong size are not found at all. Circles much
@@ -14,9 +15,10 @@
 //!    circles around groups are few).
 //! 2. **One detection** with that bin's model over [r / [`SPAN`], r · SPAN] (as
 //!    [`WIDE_CLASSES`] classes of equal ratio) gives the radii of the disks, in the picture's centred window of [`WIDE_WINDOW_DIAMETERS`] (the whole
-//!    picture where that holds fewer than [`MIN_WIDE_DISKS`]), shrunk (block means) until r
-//!    is about [`WIDE_RADIUS_PX`]: a rim fit there is good to a few hundredths of the radius,
-//!    well inside the classes' slack, at a fraction of the cost of the full picture.
+//!    picture where that holds fewer than [`MIN_WIDE_DISKS`]), resized until r is about
+//!    [`WIDE_RADIUS_PX`] (shrunk by block means, or enlarged bicubically where the disks are
+//!    smaller): a rim fit there is good to a few hundredths of the radius, well inside the
+//!    classes' slack, at a fraction of the cost of the full picture.
 //! 3. **The classes**: the log-radii are split in two where the within-group variance is least
 //!    (Otsu's rule); two classes are kept when both hold [`MIN_CLASS_SHARE`] of the disks and
 //!    their medians lie [`MIN_SEPARATION`] pooled robust standard deviations apart, otherwise
@@ -43,10 +45,18 @@ const SCAN_RADIUS_PX: f64 = 8.0;
 /// (the whole picture for large disks): several hundred disks, at a cost that does not grow
 /// with the picture.
 const WINDOW_DIAMETERS: f64 = 24.0;
+/// A bin whose radius is under this, pixels, is searched on its window enlarged (bicubic) to
+/// it. Shrunk by block means, a picture's rims stay sharp down to [`SCAN_RADIUS_PX`]; at its own
+/// scale a small disk's rim is blurred over a pixel or two, which the rim search's pixel scales
+/// do not resolve: on a rendered dark-field picture of disks of 7.5 and 10.5 px the bin of
+/// 9.8 px covered 0.29 of its window, and the scan took a bin of circles drawn around groups
+/// of disks. Enlarged to 12 px the scan finds both sizes and costs 6% more on a 2.8 Mpx photo;
+/// to 16 px, a third more.
+const SCAN_ENLARGED_RADIUS_PX: f64 = 12.0;
 /// The final detection spans the best bin's radius divided and multiplied by this: a
 /// bidisperse packing of size ratio up to about 1.7 is found whichever of its sizes won.
 const SPAN: f64 = 1.8;
-/// The detection that gives the radii runs on the picture shrunk until the best bin's radius
+/// The detection that gives the radii runs on the picture resized until the best bin's radius
 /// is about this, pixels (well above [`SPAN`] × [`SCAN_FIRST_PX`], so the smaller disks of a
 /// bidisperse packing are still refined sharply: at 12 px the PeGS2 photos' radii scattered
 /// enough to merge their two sizes).
@@ -123,16 +133,23 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     let scan: Vec<Bin> = radii
         .par_iter()
         .map(|&radius| {
-            let factor = (radius / SCAN_RADIUS_PX).floor().max(1.0);
             let side = (WINDOW_DIAMETERS * 2.0 * radius).ceil() as usize;
             let window = image.centre_crop(side, side);
             let window_area = (window.width * window.height) as f64;
-            let shrunk = window.shrunk(factor as usize);
+            let factor = if radius < SCAN_ENLARGED_RADIUS_PX {
+                let (w, h) = (window.width, window.height);
+                super::enlargement(radius, SCAN_ENLARGED_RADIUS_PX, w, h)
+            } else {
+                (radius / SCAN_RADIUS_PX).floor().max(1.0)
+            };
             let mut bin = Bin {
                 radius,
                 covered: 0.0,
                 picture: models[0],
                 disks: 0,
+            };
+            let Ok(resized) = super::resized(&window, factor) else {
+                return bin;
             };
             for &kind in models {
                 let class = RadiusRange {
@@ -140,7 +157,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
                     max: radius * SCAN_STEP / factor,
                 };
                 let Ok(mut found) = disks::detect(
-                    &kind.view(&shrunk),
+                    &kind.view(&resized),
                     &[class],
                     Region::LargestCluster,
                     kind.foreground(),
@@ -222,7 +239,11 @@ fn wide_radii(
     picture: PictureKind,
     best_radius: f64,
 ) -> Result<Vec<f64>, DetectError> {
-    let factor = (best_radius / WIDE_RADIUS_PX).floor().max(1.0);
+    let factor = if best_radius < WIDE_RADIUS_PX {
+        super::enlargement(best_radius, WIDE_RADIUS_PX, image.width, image.height)
+    } else {
+        (best_radius / WIDE_RADIUS_PX).floor()
+    };
     let side = image.width.min(image.height) as f64;
     let (min, max) = (
         (best_radius / SPAN / factor).max(SCAN_FIRST_PX),
@@ -236,7 +257,7 @@ fn wide_radii(
         })
         .collect();
     let mut found = disks::detect(
-        &picture.view(&image.shrunk(factor as usize)),
+        &picture.view(&super::resized(image, factor)?),
         &classes,
         Region::LargestCluster,
         picture.foreground(),
