@@ -1,12 +1,16 @@
 //! Variants of the development photos with their references carried along (`photonet bench
-//! variants`): each photo rotated, halved and vignetted, so that `photonet bench photos` scores
-//! the pipeline on pictures no setting was tuned to — a tilted camera, disks half the size, light
-//! falling off towards the corners.
+//! variants`): each photo rotated, halved, vignetted and softened, so that `photonet bench
+//! photos` scores the pipeline on pictures no setting was tuned to — a tilted camera, disks half
+//! the size, light falling off towards the corners, a cheaper camera.
 
 use super::photos::RefDisk;
+use image::codecs::jpeg::JpegEncoder;
 use image::imageops::{self, FilterType};
 use image::{DynamicImage, ImageBuffer, Pixel};
 use imageproc::geometric_transformations::{rotate_about_center, Interpolation};
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use std::path::Path;
 
 /// The rotation of [`Variant::Rotated`], degrees (counter-clockwise on the screen).
 pub const ROTATION_DEG: f64 = 12.0;
@@ -18,6 +22,16 @@ const VIGNETTE_FLOOR: f64 = 0.3;
 /// The vignette's brightest point, fractions of the width and height (off the centre, as a lamp
 /// to one side lights it).
 const VIGNETTE_CENTRE: [f64; 2] = [0.3, 0.35];
+/// The blur of [`Variant::Softened`]: a Gaussian of this standard deviation, pixels (a lens a
+/// little out of focus) …
+const SOFT_BLUR_PX: f32 = 1.5;
+/// … then Gaussian noise of this standard deviation, fraction of full scale, in every channel
+/// (a small sensor at a high gain) …
+const SOFT_NOISE: f64 = 0.02;
+/// … then 8 bits and a JPEG of this quality.
+const SOFT_JPEG_QUALITY: u8 = 75;
+/// The seed of the noise: the same variant every run.
+const SOFT_SEED: u64 = 12;
 
 /// One way of changing a photo.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -29,11 +43,19 @@ pub enum Variant {
     Halved,
     /// Darkened towards the corners ([`VIGNETTE_FALL`]).
     Vignetted,
+    /// Blurred ([`SOFT_BLUR_PX`]), noisy ([`SOFT_NOISE`]) and saved as an 8-bit JPEG
+    /// ([`SOFT_JPEG_QUALITY`]).
+    Softened,
 }
 
 impl Variant {
     /// Every variant.
-    pub const ALL: [Variant; 3] = [Variant::Rotated, Variant::Halved, Variant::Vignetted];
+    pub const ALL: [Variant; 4] = [
+        Variant::Rotated,
+        Variant::Halved,
+        Variant::Vignetted,
+        Variant::Softened,
+    ];
 
     /// The variant's name in file and case names.
     pub fn name(self) -> &'static str {
@@ -41,6 +63,7 @@ impl Variant {
             Variant::Rotated => "rot12",
             Variant::Halved => "half",
             Variant::Vignetted => "vignette",
+            Variant::Softened => "soft",
         }
     }
 
@@ -48,7 +71,32 @@ impl Variant {
     pub fn scale(self) -> f64 {
         match self {
             Variant::Halved => 0.5,
-            Variant::Rotated | Variant::Vignetted => 1.0,
+            Variant::Rotated | Variant::Vignetted | Variant::Softened => 1.0,
+        }
+    }
+
+    /// The extension of the variant's file: `jpg` for [`Variant::Softened`], `png` (16 bits)
+    /// otherwise.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Variant::Softened => "jpg",
+            Variant::Rotated | Variant::Halved | Variant::Vignetted => "png",
+        }
+    }
+
+    /// Writes `changed` (from [`Variant::apply`]) to `path` in the variant's format.
+    pub fn write(self, changed: &DynamicImage, path: &Path) -> image::ImageResult<()> {
+        match self {
+            Variant::Softened => {
+                let eight = if changed.color().has_color() {
+                    DynamicImage::ImageRgb8(changed.to_rgb8())
+                } else {
+                    DynamicImage::ImageLuma8(changed.to_luma8())
+                };
+                let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+                eight.write_with_encoder(JpegEncoder::new_with_quality(file, SOFT_JPEG_QUALITY))
+            }
+            Variant::Rotated | Variant::Halved | Variant::Vignetted => changed.save(path),
         }
     }
 
@@ -132,6 +180,19 @@ impl Variant {
                 }
                 (dark, disks.to_vec())
             }
+            Variant::Softened => {
+                let mut soft = imageops::blur(photo, SOFT_BLUR_PX);
+                let noise = Normal::new(0.0, SOFT_NOISE * f64::from(u16::MAX))
+                    .expect("a positive standard deviation");
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(SOFT_SEED);
+                for p in soft.pixels_mut() {
+                    for c in p.channels_mut() {
+                        let v = f64::from(*c) + noise.sample(&mut rng);
+                        *c = v.round().clamp(0.0, f64::from(u16::MAX)) as u16;
+                    }
+                }
+                (soft, disks.to_vec())
+            }
         }
     }
 }
@@ -168,13 +229,13 @@ mod tests {
         DynamicImage::ImageLuma16(img)
     }
 
-    /// The level-weighted centroid of the pixels above the background, pixel centres at
-    /// half-integers.
+    /// The level-weighted centroid of the pixels well above the background (and its noise in
+    /// the softened variant), pixel centres at half-integers.
     fn centroid(img: &DynamicImage) -> (f64, f64) {
         let grey = img.to_luma16();
         let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
         for (x, y, p) in grey.enumerate_pixels() {
-            let w = (f64::from(p[0]) - 1500.0).max(0.0);
+            let w = (f64::from(p[0]) - 7000.0).max(0.0);
             sx += w * (f64::from(x) + 0.5);
             sy += w * (f64::from(y) + 0.5);
             sw += w;
@@ -213,6 +274,39 @@ mod tests {
         let (halved, moved) = Variant::Halved.apply(&photo, &[disk]);
         assert_eq!((halved.width(), halved.height()), (45, 30));
         assert_eq!(moved[0].r, 5.0);
+    }
+
+    #[test]
+    fn the_softened_photo_has_its_noise_and_blurred_edges_and_is_written_as_a_jpeg() {
+        // A step from 0.2 to 0.8 of full scale across x = 40.
+        let step = DynamicImage::ImageLuma16(ImageBuffer::from_fn(80, 60, |x, _| {
+            Luma([if x < 40 { 13_107u16 } else { 52_428 }])
+        }));
+        let (soft, _) = Variant::Softened.apply(&step, &[]);
+        let grey = soft.to_luma16();
+        let level = |x: u32| {
+            (0..60)
+                .map(|y| f64::from(grey.get_pixel(x, y)[0]))
+                .sum::<f64>()
+                / 60.0
+        };
+        // The noise on the flat side, as a fraction of full scale.
+        let flat: Vec<f64> = (0..60)
+            .map(|y| f64::from(grey.get_pixel(10, y)[0]) / f64::from(u16::MAX))
+            .collect();
+        let mean = flat.iter().sum::<f64>() / 60.0;
+        let sd = (flat.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 59.0).sqrt();
+        assert!((sd - SOFT_NOISE).abs() < 0.006, "noise {sd}");
+        // Blurred: over the two pixels across the step the level rises by about half of it
+        // (0.47 with a Gaussian of 1.5 px); sharp, it would rise by all of it.
+        let rise = (level(41) - level(39)) / (52_428.0 - 13_107.0);
+        assert!(rise > 0.35 && rise < 0.65, "rise over two pixels {rise}");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("soft.jpg");
+        Variant::Softened.write(&soft, &path).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&bytes[..2], &[0xFF, 0xD8], "a JPEG's start of image");
+        assert_eq!(Variant::Softened.extension(), "jpg");
     }
 
     #[test]

@@ -44,9 +44,9 @@ pub enum Which {
     /// The image pipeline on real photographs listed in DIR/cases.csv, scored against their
     /// references (disks, contacts, G² and force ranks, time), with a floor not to fall below.
     Photos(super::bench_photos::PhotosBench),
-    /// Each photo of DIR/cases.csv with a reference, rotated 12°, halved and vignetted, written
-    /// with its moved reference and a cases.csv for `bench photos` (pictures no setting was
-    /// tuned to).
+    /// Each photo of DIR/cases.csv with a reference, rotated 12°, halved, vignetted and softened
+    /// (blur, noise, JPEG), written with its moved reference and a cases.csv for `bench photos`
+    /// (pictures no setting was tuned to).
     Variants(super::bench_variants::VariantsBench),
 }
 

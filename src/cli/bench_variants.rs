@@ -1,6 +1,6 @@
 //! `photonet bench variants DIR --out OUT`: each photo of `DIR/cases.csv` that has a reference,
-//! rotated, halved and vignetted ([`crate::bench::variants`]), written to OUT with its moved
-//! reference and a `cases.csv` that `photonet bench photos OUT` scores.
+//! rotated, halved, vignetted and softened ([`crate::bench::variants`]), written to OUT with its
+//! moved reference and a `cases.csv` that `photonet bench photos OUT` scores.
 
 use crate::bench::photos;
 use crate::bench::variants::Variant;
@@ -54,9 +54,9 @@ pub fn run(args: &VariantsBench) -> anyhow::Result<()> {
         for variant in Variant::ALL {
             let name = format!("{}_{}", case.name, variant.name());
             let (changed, disks) = variant.apply(&photo, &reference.disks);
-            let image = format!("{name}.png");
-            changed
-                .save(scratch.path().join(&image))
+            let image = format!("{name}.{}", variant.extension());
+            variant
+                .write(&changed, &scratch.path().join(&image))
                 .with_context(|| format!("{name}: cannot write {image}"))?;
             let reference = format!("{name}_ref.csv");
             let mut file = std::fs::File::create(scratch.path().join(&reference))

@@ -141,6 +141,10 @@ pub const MIN_COVERAGE: f64 = 0.2;
 const MIN_FIRST_SUPPORT: f64 = 0.3;
 /// A rim must fall at least this fraction of the image's typical rim steepness.
 const MIN_FALL_FRACTION: f64 = 0.25;
+/// The steepest rim of a picture with disks falls at least this much per pixel (fraction of
+/// full scale; a 16-bit level is 1.5e-5): a flat picture has none, nor one enlarged from a flat
+/// picture, whose interpolation leaves ripples of about 1e-8.
+const MIN_RIM_FALL: f64 = 1e-6;
 /// Two circles closer than this fraction of the smaller radius are one disk.
 const DUPLICATE_FRACTION: f64 = 0.5;
 /// Two disks may overlap by at most this fraction of the smaller radius.
@@ -200,8 +204,9 @@ fn neighbour_lists(circles: &[Circle], slack: f64) -> Vec<Vec<Circle>> {
     lists
 }
 
-/// The typical steepness of a rim: the median fall over the rays of up to 200 candidates.
-fn rim_contrast(image: &GreyImage, candidates: &[Circle]) -> f64 {
+/// The typical steepness of a rim and the steepest: the median and the largest fall over the
+/// rays of up to 200 candidates (0 without falls).
+fn rim_contrast(image: &GreyImage, candidates: &[Circle]) -> (f64, f64) {
     let step = (candidates.len() / 200).max(1);
     let mut falls: Vec<f64> = candidates
         .iter()
@@ -209,10 +214,10 @@ fn rim_contrast(image: &GreyImage, candidates: &[Circle]) -> f64 {
         .flat_map(|&c| refine::rim_falls(image, c, 32))
         .collect();
     if falls.is_empty() {
-        return 0.0;
+        return (0.0, 0.0);
     }
     falls.sort_unstable_by(f64::total_cmp);
-    falls[falls.len() / 2]
+    (falls[falls.len() / 2], falls[falls.len() - 1])
 }
 
 /// How near touching two circles are each other's neighbours in a refinement, pixels.
@@ -358,10 +363,11 @@ pub fn detect(
         );
     }
     let circles: Vec<Circle> = candidates.iter().map(|c| c.0).collect();
-    let min_fall = MIN_FALL_FRACTION * rim_contrast(image, &circles);
-    if min_fall <= 0.0 {
+    let (contrast, steepest) = rim_contrast(image, &circles);
+    if contrast <= 0.0 || steepest < MIN_RIM_FALL {
         return Ok(Detection::default());
     }
+    let min_fall = MIN_FALL_FRACTION * contrast;
     // A pass at the tolerance of a sharp rim finds the disks on which the picture's parallax
     // is measured; where there is one, the picture is read again with it. That pass measures
     // the picture's rim scatter on the disks it keeps; where that widens the tolerance of the

@@ -671,6 +671,29 @@ mod tests {
     }
 
     #[test]
+    fn a_flat_picture_read_enlarged_has_no_disks() {
+        // Enlarging leaves ripples of about 1e-8 on a flat picture: no rims.
+        let classes = vec![RadiusRange { min: 5.0, max: 7.0 }];
+        let image = GreyImage {
+            width: 200,
+            height: 200,
+            data: vec![0.35; 200 * 200],
+        };
+        let settings = DetectSettings {
+            contacts: ContactRule::defaults(&classes),
+            classes,
+            region: Region::Everything,
+            picture: PictureKind::Auto,
+        };
+        let found = find(&image, &image, false, &settings);
+        assert!(
+            matches!(found, Err(DetectError::NoDisks { .. })),
+            "{:?}",
+            found.map(|f| f.detection.disks.len())
+        );
+    }
+
+    #[test]
     fn large_disks_with_blurred_rims_are_found_on_the_shrunk_picture_in_full_pixels() {
         // Five bright disks of radius 80 px whose rims ramp over 10 px, one cut by the right
         // edge, on a dark background, above a wall whose level wanders by ±0.05 in blobs about
