@@ -363,8 +363,9 @@ pub fn detect(
         );
     }
     let circles: Vec<Circle> = candidates.iter().map(|c| c.0).collect();
+    // Falls are positive, so the median is too wherever the steepest passes.
     let (contrast, steepest) = rim_contrast(image, &circles);
-    if contrast <= 0.0 || steepest < MIN_RIM_FALL {
+    if steepest < MIN_RIM_FALL {
         return Ok(Detection::default());
     }
     let min_fall = MIN_FALL_FRACTION * contrast;

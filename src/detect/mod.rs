@@ -302,10 +302,10 @@ pub fn find(
     // Large and small disks are found on the picture resized to radii the rim search is made
     // for.
     let factor = detection_factor(r_min, photo.width, photo.height);
-    let resized = (factor != 1.0)
+    let rescaled = (factor != 1.0)
         .then(|| resized(photo, factor))
         .transpose()?;
-    let detect_on = resized.as_ref().unwrap_or(photo);
+    let detect_on = rescaled.as_ref().unwrap_or(photo);
     let classes: Vec<RadiusRange> = settings
         .classes
         .iter()
@@ -596,6 +596,44 @@ mod tests {
             + a * b * h(i + 1, j + 1)
     }
 
+    /// A `width` × `height` picture whose level at each pixel is `level(x, y, d, noise)`: (x, y)
+    /// the pixel's centre, d its distance from the nearest of `centres`, noise a hash of its
+    /// place in [0, 1).
+    fn drawn(
+        width: usize,
+        height: usize,
+        centres: &[[f64; 2]],
+        level: impl Fn(f64, f64, f64, f64) -> f64,
+    ) -> GreyImage {
+        let data = (0..width * height)
+            .map(|k| {
+                let (x, y) = ((k % width) as f64 + 0.5, (k / width) as f64 + 0.5);
+                let d = centres
+                    .iter()
+                    .map(|c| (x - c[0]).hypot(y - c[1]))
+                    .fold(f64::INFINITY, f64::min);
+                let noise = ((k as u64).wrapping_mul(2_654_435_761) % 1000) as f64 / 1000.0;
+                level(x, y, d, noise) as f32
+            })
+            .collect();
+        GreyImage {
+            width,
+            height,
+            data,
+        }
+    }
+
+    /// Every disk of `classes` on the whole picture, read with the `picture` model and the
+    /// default contact rule.
+    fn settings(classes: Vec<RadiusRange>, picture: PictureKind) -> DetectSettings {
+        DetectSettings {
+            contacts: ContactRule::defaults(&classes),
+            classes,
+            region: Region::Everything,
+            picture,
+        }
+    }
+
     #[test]
     fn small_textured_disks_are_found_on_the_enlarged_picture_in_full_pixels() {
         // A triangular crystal of bright disks of radius 9 px, 0.6 px apart, on a dark
@@ -615,35 +653,17 @@ mod tests {
                 }
             }
         }
-        let data = (0..width * height)
-            .map(|k| {
-                let (x, y) = ((k % width) as f64 + 0.5, (k / width) as f64 + 0.5);
-                let d = truth
-                    .iter()
-                    .map(|c| (x - c[0]).hypot(y - c[1]))
-                    .fold(f64::INFINITY, f64::min);
-                let face = (9.0 - d + 0.5).clamp(0.0, 1.0);
-                let mottle = 1.0 - (0.33 * (2.0 * blobs(x, y, 3.0)).abs());
-                let noise = ((k as u64).wrapping_mul(2_654_435_761) % 1000) as f64 / 1000.0;
-                (0.05 + 0.7 * face * mottle + 0.04 * (noise - 0.5)) as f32
-            })
-            .collect();
-        let image = GreyImage {
-            width,
-            height,
-            data,
-        };
+        let image = drawn(width, height, &truth, |x, y, d, noise| {
+            let face = (9.0 - d + 0.5).clamp(0.0, 1.0);
+            let mottle = 1.0 - (0.33 * (2.0 * blobs(x, y, 3.0)).abs());
+            0.05 + 0.7 * face * mottle + 0.04 * (noise - 0.5)
+        });
+        assert_eq!(detection_factor(8.0, width, height), 0.5);
         let classes = vec![RadiusRange {
             min: 8.0,
             max: 10.5,
         }];
-        assert_eq!(detection_factor(8.0, width, height), 0.5);
-        let settings = DetectSettings {
-            contacts: ContactRule::defaults(&classes),
-            classes,
-            region: Region::Everything,
-            picture: PictureKind::BrightField,
-        };
+        let settings = settings(classes, PictureKind::BrightField);
         // Placed: centre and radius within 0.3 px of a disk's.
         let placed = |disks: &[disks::Disk]| {
             truth
@@ -679,12 +699,7 @@ mod tests {
             height: 200,
             data: vec![0.35; 200 * 200],
         };
-        let settings = DetectSettings {
-            contacts: ContactRule::defaults(&classes),
-            classes,
-            region: Region::Everything,
-            picture: PictureKind::Auto,
-        };
+        let settings = settings(classes, PictureKind::Auto);
         let found = find(&image, &image, false, &settings);
         assert!(
             matches!(found, Err(DetectError::NoDisks { .. })),
@@ -709,38 +724,20 @@ mod tests {
             [540.0, 280.0],
         ];
         let (width, height) = (580, 620);
-        let data = (0..width * height)
-            .map(|k| {
-                let (x, y) = ((k % width) as f64 + 0.5, (k / width) as f64 + 0.5);
-                let d = truth
-                    .iter()
-                    .map(|c| (x - c[0]).hypot(y - c[1]))
-                    .fold(f64::INFINITY, f64::min);
-                let face = ((80.0 - d) / 10.0 + 0.5).clamp(0.0, 1.0);
-                let noise = ((k as u64).wrapping_mul(2_654_435_761) % 1000) as f64 / 1000.0;
-                let wall = if y > 380.0 {
-                    0.1 * blobs(x, y, 3.0)
-                } else {
-                    0.0
-                };
-                (0.1 + 0.7 * face + 0.08 * (noise - 0.5) + wall) as f32
-            })
-            .collect();
-        let image = GreyImage {
-            width,
-            height,
-            data,
-        };
+        let image = drawn(width, height, &truth, |x, y, d, noise| {
+            let face = ((80.0 - d) / 10.0 + 0.5).clamp(0.0, 1.0);
+            let wall = if y > 380.0 {
+                0.1 * blobs(x, y, 3.0)
+            } else {
+                0.0
+            };
+            0.1 + 0.7 * face + 0.08 * (noise - 0.5) + wall
+        });
         let classes = vec![RadiusRange {
             min: 70.0,
             max: 90.0,
         }];
-        let settings = DetectSettings {
-            contacts: ContactRule::defaults(&classes),
-            classes,
-            region: Region::Everything,
-            picture: PictureKind::BrightField,
-        };
+        let settings = settings(classes, PictureKind::BrightField);
         let found = find(&image, &image, false, &settings).unwrap();
         let disks = &found.detection.disks;
         assert_eq!(disks.len(), truth.len(), "{disks:?}");

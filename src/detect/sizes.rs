@@ -14,8 +14,9 @@
 //!    most is taken among the bins that found [`MIN_PACKING_DISKS`], where there are such (the
 //!    circles around groups are few).
 //! 2. **One detection** with that bin's model over [r / [`SPAN`], r · SPAN] (as
-//!    [`WIDE_CLASSES`] classes of equal ratio) gives the radii of the disks, in the picture's centred window of [`WIDE_WINDOW_DIAMETERS`] (the whole
-//!    picture where that holds fewer than [`MIN_WIDE_DISKS`]), resized until r is about
+//!    [`WIDE_CLASSES`] classes of equal ratio) gives the radii of the disks, in the picture's
+//!    centred window of [`WIDE_WINDOW_DIAMETERS`] (the whole picture where that holds fewer
+//!    than [`MIN_WIDE_DISKS`]), resized until r is about
 //!    [`WIDE_RADIUS_PX`] (shrunk by block means, or enlarged bicubically where the disks are
 //!    smaller): a rim fit there is good to a few hundredths of the radius, well inside the
 //!    classes' slack, at a fraction of the cost of the full picture.
@@ -50,8 +51,9 @@ const WINDOW_DIAMETERS: f64 = 24.0;
 /// scale a small disk's rim is blurred over a pixel or two, which the rim search's pixel scales
 /// do not resolve: on a rendered dark-field picture of disks of 7.5 and 10.5 px the bin of
 /// 9.8 px covered 0.29 of its window, and the scan took a bin of circles drawn around groups
-/// of disks. Enlarged to 12 px the scan finds both sizes and costs 6% more on a 2.8 Mpx photo;
-/// to 16 px, a third more.
+/// of disks. Enlarged to 12 px the scan finds both sizes, and detection with the sizes
+/// estimated takes about 5% more on a 2.8 Mpx photo (median of three runs); to 16 px, 27–41%
+/// more (single runs).
 const SCAN_ENLARGED_RADIUS_PX: f64 = 12.0;
 /// The final detection spans the best bin's radius divided and multiplied by this: a
 /// bidisperse packing of size ratio up to about 1.7 is found whichever of its sizes won.
@@ -136,12 +138,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
             let side = (WINDOW_DIAMETERS * 2.0 * radius).ceil() as usize;
             let window = image.centre_crop(side, side);
             let window_area = (window.width * window.height) as f64;
-            let factor = if radius < SCAN_ENLARGED_RADIUS_PX {
-                let (w, h) = (window.width, window.height);
-                super::enlargement(radius, SCAN_ENLARGED_RADIUS_PX, w, h)
-            } else {
-                (radius / SCAN_RADIUS_PX).floor().max(1.0)
-            };
+            let factor = resize_factor(radius, SCAN_ENLARGED_RADIUS_PX, SCAN_RADIUS_PX, &window);
             let mut bin = Bin {
                 radius,
                 covered: 0.0,
@@ -231,6 +228,17 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     })
 }
 
+/// The factor by which `image` is resized (÷, [`super::resized`]) to read disks of radius `r`:
+/// below 1, bringing r up to `enlarge_below` where it is smaller ([`super::enlargement`]);
+/// otherwise the integer that brings r down to about `shrink_to` (at least 1).
+fn resize_factor(r: f64, enlarge_below: f64, shrink_to: f64, image: &GreyImage) -> f64 {
+    if r < enlarge_below {
+        super::enlargement(r, enlarge_below, image.width, image.height)
+    } else {
+        (r / shrink_to).floor().max(1.0)
+    }
+}
+
 /// The radii, pixels, of the disks of the packing on `image` (those the picture's edge cuts left
 /// out: a fit to part of a rim is a poor radius) found by one detection with the model
 /// `picture` over [r / [`SPAN`], r · SPAN] about the bin radius `best_radius`.
@@ -239,11 +247,7 @@ fn wide_radii(
     picture: PictureKind,
     best_radius: f64,
 ) -> Result<Vec<f64>, DetectError> {
-    let factor = if best_radius < WIDE_RADIUS_PX {
-        super::enlargement(best_radius, WIDE_RADIUS_PX, image.width, image.height)
-    } else {
-        (best_radius / WIDE_RADIUS_PX).floor()
-    };
+    let factor = resize_factor(best_radius, WIDE_RADIUS_PX, WIDE_RADIUS_PX, image);
     let side = image.width.min(image.height) as f64;
     let (min, max) = (
         (best_radius / SPAN / factor).max(SCAN_FIRST_PX),
