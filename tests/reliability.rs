@@ -211,7 +211,7 @@ fn two_inputs_never_share_an_output() {
     let (stdout, stderr) = util::text(&output);
     assert!(output.status.success(), "{stderr}");
     assert!(
-        stdout.contains("wrote 1 frames"),
+        stdout.contains("wrote 1 frame under"),
         "the same file once: {stdout}"
     );
     std::fs::remove_dir_all(root.join("out")).unwrap();
@@ -226,6 +226,26 @@ fn two_inputs_never_share_an_output() {
         &["simulate", "--rho", "0.8001,0.8004", "--out", "runs"],
     );
     assert_error(&output, "would both be written to rho0.800");
+}
+
+#[test]
+fn a_lone_refused_picture_is_one_error_and_writes_nothing() {
+    let tmp = util::tempdir();
+    let root = tmp.path();
+    image::GrayImage::from_pixel(100, 80, image::Luma([200]))
+        .save(root.join("blank.png"))
+        .unwrap();
+    let output = run_in(
+        root,
+        &["detect", "blank.png", "--diameter-px", "20", "--out", "out"],
+    );
+    assert_error(&output, "blank.png");
+    assert_error(&output, "no disks found");
+    assert!(
+        util::text(&output).0.is_empty(),
+        "no report of frames written"
+    );
+    assert!(!root.join("out/blank").exists());
 }
 
 #[test]

@@ -813,12 +813,19 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
             Err(e) => failures.push(super::error_text(&e)),
         }
     }
-    println!("wrote {written} frames under {}", args.out.display());
-    if !failures.is_empty() {
-        for f in &failures {
-            eprintln!("error: {f}");
-        }
-        bail!("{} of the inputs failed", failures.len());
+    if written > 0 {
+        let plural = if written == 1 { "" } else { "s" };
+        println!("wrote {written} frame{plural} under {}", args.out.display());
     }
-    Ok(())
+    match failures.as_slice() {
+        [] => Ok(()),
+        // A lone picture refused: its own message is the error.
+        [only] if written == 0 => bail!("{only}"),
+        _ => {
+            for f in &failures {
+                eprintln!("error: {f}");
+            }
+            bail!("{} of the inputs failed", failures.len())
+        }
+    }
 }
