@@ -93,29 +93,25 @@ impl RimRule {
 /// Bilinear intensity at (x, y) in pixel coordinates (pixel centres at half-integers), or
 /// `None` outside the image.
 pub(crate) fn sample(image: &GreyImage, x: f64, y: f64) -> Option<f64> {
-    interpolates(image, x, y).then(|| bilinear(image, x, y))
-}
-
-/// Whether (x, y) lies where [`bilinear`] has its four pixels: (x − ½, y − ½) in
-/// [0, w − 1) × [0, h − 1).
-fn interpolates(image: &GreyImage, x: f64, y: f64) -> bool {
     let (u, v) = (x - 0.5, y - 0.5);
+    if u < 0.0 || v < 0.0 {
+        return None;
+    }
     // u, v ≥ 0, so truncation is the floor (without a libm call on the hottest path).
-    u >= 0.0 && v >= 0.0 && (u as usize) + 1 < image.width && (v as usize) + 1 < image.height
-}
-
-/// Bilinear intensity at a point where [`interpolates`] holds.
-fn bilinear(image: &GreyImage, x: f64, y: f64) -> f64 {
-    let (u, v) = (x - 0.5, y - 0.5);
     let (c, r) = (u as usize, v as usize);
     let w = image.width;
+    if c + 1 >= w || r + 1 >= image.height {
+        return None;
+    }
     let (a, b) = (u - c as f64, v - r as f64);
     let i = r * w + c;
     let at = |k: usize| image.data[k] as f64;
-    (1.0 - a) * (1.0 - b) * at(i)
-        + a * (1.0 - b) * at(i + 1)
-        + (1.0 - a) * b * at(i + w)
-        + a * b * at(i + w + 1)
+    Some(
+        (1.0 - a) * (1.0 - b) * at(i)
+            + a * (1.0 - b) * at(i + 1)
+            + (1.0 - a) * b * at(i + w)
+            + a * b * at(i + w + 1),
+    )
 }
 
 /// The rim along the ray in direction (cos θ, sin θ) = `dir` from `c`, searched within `half`
@@ -132,22 +128,11 @@ fn rim_on_ray(
     let (dx, dy) = dir;
     let n = (2.0 * half / STEP) as usize + 1;
     let start = (c.r - half).max(1.0);
-    let at = |k: usize| {
-        let s = start + k as f64 * STEP;
-        (c.x + s * dx, c.y + s * dy)
-    };
-    // Rounding is monotone, so each coordinate of the samples lies between the ends': the ray
-    // is inside the picture when both ends are, and each sample needs no check of its own (the
-    // hottest loop of the detection).
-    let (first, last) = (at(0), at(n - 1));
-    if !interpolates(image, first.0, first.1) || !interpolates(image, last.0, last.1) {
-        return None;
-    }
     values.clear();
-    values.extend((0..n).map(|k| {
-        let (x, y) = at(k);
-        bilinear(image, x, y)
-    }));
+    for k in 0..n {
+        let s = start + k as f64 * STEP;
+        values.push(sample(image, c.x + s * dx, c.y + s * dy)?);
+    }
     // Fall over ±1 px (two steps each side) at every sample; the steepest, the last of equals.
     let fall = |k: usize| (values[k - 2] - values[k + 2]) / (4.0 * STEP);
     let (best, peak) = (2..n.saturating_sub(2))
