@@ -347,12 +347,14 @@ fn inside_strong(
 
 /// Finds the disks of `image` in the size `classes` wherever they are ([`keep_region`] keeps
 /// those in `region`, on which the picture's parallax is measured); `foreground` says how they
-/// stand out.
+/// stand out. With `retry`, a candidate whose own circle fails is tried again from other
+/// starts ([`first_pass`]).
 pub fn detect(
     image: &GreyImage,
     classes: &[RadiusRange],
     region: Region,
     foreground: Foreground,
+    retry: bool,
 ) -> Result<Detection, super::DetectError> {
     let mut candidates: Vec<(Circle, usize)> = Vec::new();
     for (k, class) in classes.iter().enumerate() {
@@ -379,7 +381,8 @@ pub fn detect(
         parallax: Parallax::NONE,
     };
     let mut fits = vec![Vec::new(); candidates.len()];
-    let (mut found, mut scatter_px) = find_disks(image, &candidates, classes, sharp, &mut fits);
+    let (mut found, mut scatter_px) =
+        find_disks(image, &candidates, classes, sharp, &mut fits, retry);
     let circles: Vec<Circle> = disks_in(&found, region).iter().map(|d| d.circle).collect();
     let neighbours = neighbour_lists(&circles, smallest_slack(&circles));
     let mut seen = parallax::measure(image, &circles, &neighbours, min_fall);
@@ -394,7 +397,8 @@ pub fn detect(
     if let Some(parallax) = seen.filter(|&parallax| narrows(RimRule { parallax, ..sharp })) {
         let rule = RimRule { parallax, ..sharp };
         let mut with_parallax = vec![Vec::new(); candidates.len()];
-        let (again, scatter) = find_disks(image, &candidates, classes, rule, &mut with_parallax);
+        let (again, scatter) =
+            find_disks(image, &candidates, classes, rule, &mut with_parallax, retry);
         // Kept where it explains the outlines better: their scatter about the disks shrinks.
         if scatter
             .zip(scatter_px)
@@ -423,7 +427,7 @@ pub fn detect(
         .get(radii.len() / 2)
         .is_some_and(|&r| measured.widens(r))
     {
-        let mut wider = find_disks(image, &candidates, classes, measured, &mut fits).0;
+        let mut wider = find_disks(image, &candidates, classes, measured, &mut fits, retry).0;
         add_unclashed(&mut wider, &found, |_, d| Some(*d));
         wider
     } else {
@@ -436,13 +440,14 @@ pub fn detect(
 
 /// The disks among `candidates` (circles and their classes) under `rule`, and the picture's rim
 /// scatter: the median robust spread of the rim points about the kept disks' circles, pixels.
-/// `fits` holds each candidate's first-pass fits ([`first_pass`]).
+/// `fits` holds each candidate's first-pass fits ([`first_pass`]); `retry` as in [`detect`].
 fn find_disks(
     image: &GreyImage,
     candidates: &[(Circle, usize)],
     classes: &[RadiusRange],
     rule: RimRule,
     fits: &mut [Vec<Option<refine::Fit>>],
+    retry: bool,
 ) -> (Detection, Option<f64>) {
     let mut out = Detection::default();
     // Each candidate's own circle first; the retries only for those that failed outside every
@@ -458,7 +463,7 @@ fn find_disks(
         .par_iter_mut()
         .zip(candidates.par_iter().zip(fits.par_iter_mut()))
         .zip(settled.par_iter())
-        .filter(|((result, _), &settled)| result.is_err() && !settled)
+        .filter(|((result, _), &settled)| retry && result.is_err() && !settled)
         .for_each(|((result, (&(c, class), tried)), _)| {
             *result = first_pass(image, c, classes[class], rule, tried, true);
         });
@@ -984,7 +989,14 @@ mod tests {
             min: 16.0,
             max: 24.0,
         };
-        let found = detect(&image, &[range], Region::Everything, Foreground::LocalMean).unwrap();
+        let found = detect(
+            &image,
+            &[range],
+            Region::Everything,
+            Foreground::LocalMean,
+            true,
+        )
+        .unwrap();
         let near = |c: &Circle, x: f64, y: f64| (c.x - x).hypot(c.y - y) < 2.0;
         let kept: Vec<(f64, f64, bool)> = found
             .disks

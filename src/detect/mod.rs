@@ -332,7 +332,7 @@ pub fn find(
         .filter_map(|&k| k.second_foreground().map(|f| (k, f, true)));
     for (kind, foreground, is_second) in main.chain(second) {
         let picture = kind.view(detect_on);
-        match disks::detect(&picture, &classes, region, foreground) {
+        match disks::detect(&picture, &classes, region, foreground, true) {
             Ok(read) => {
                 let inside = disks::disks_in(&read, region);
                 let to = if is_second {
@@ -685,6 +685,7 @@ mod tests {
             &settings.classes,
             Region::Everything,
             Foreground::LocalMean,
+            true,
         )
         .unwrap();
         assert!(placed(&raw.disks) < truth.len() / 2, "{:?}", raw.disks);

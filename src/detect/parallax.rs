@@ -212,7 +212,14 @@ mod tests {
             min: 16.0,
             max: 26.0,
         };
-        detect(image, &[class], Region::Everything, Foreground::LocalMean).unwrap()
+        detect(
+            image,
+            &[class],
+            Region::Everything,
+            Foreground::LocalMean,
+            true,
+        )
+        .unwrap()
     }
 
     #[test]

@@ -5,15 +5,16 @@
 //!    quarter of the picture's shorter side. Each bin, as the class [r_k / q, r_k q], is
 //!    detected by every picture model asked for, on the picture shrunk (block means) until
 //!    r_k is about [`SCAN_RADIUS_PX`], bins under [`SCAN_ENLARGED_RADIUS_PX`] enlarged to it
-//!    (bicubic): the scan costs about as much as one detection of the
-//!    smallest bin. A bin's score is the area of the packing's disks (the largest cluster of
-//!    touching disks) found in it: circles in the gaps or in a disk's fringes fail the rim
-//!    check or stay lone, and disks of the wrong size are not found at all. Circles much
-//!    larger than the disks, drawn around groups of them, can cover as much, so the bin taken
-//!    is the smallest covering [`GOOD_COVER`] of the most, or the local maximum above it; the
-//!    most is taken among the bins that found [`MIN_PACKING_DISKS`], where there are such (the
-//!    circles around groups are few).
-//! 2. **One detection** with that bin's model over [r / [`SPAN`], r · SPAN] (as
+//!    (bicubic), and without the retries of a failed candidate from other starts: the scan
+//!    costs about as much as one detection of the smallest bin. A bin's score is the area of
+//!    the packing's disks (the largest cluster of touching disks) found in it: circles in the
+//!    gaps or in a disk's fringes fail the rim check or stay lone, and disks of the wrong size
+//!    are not found at all. Circles much larger than the disks, drawn around groups of them,
+//!    can cover as much, so the bin taken is the smallest covering [`GOOD_COVER`] of the most,
+//!    or the local maximum above it; the most is taken among the bins that found
+//!    [`MIN_PACKING_DISKS`], where there are such (the circles around groups are few).
+//! 2. **One detection** with each model covering [`CONTENDER_COVER`] of what the bin's best
+//!    covers, the one whose disks cover the most kept, over [r / [`SPAN`], r · SPAN] (as
 //!    [`WIDE_CLASSES`] classes of equal ratio) gives the radii of the disks, in the picture's
 //!    centred window of [`WIDE_WINDOW_DIAMETERS`] (the whole picture where that holds fewer
 //!    than [`MIN_WIDE_DISKS`]), resized until r is about
@@ -81,6 +82,11 @@ const GOOD_COVER: f64 = 0.5;
 const MIN_PACKING_DISKS: usize = 10;
 /// Fewest disks a bin and the classes are estimated from.
 const MIN_DISKS: usize = 5;
+/// The picture models whose disks cover at least this fraction of what the best one's cover
+/// in the chosen bin each give their radii, and the one whose disks cover the most is kept: two
+/// models can read a bin almost alike (0.194 and 0.183 of `test2` vignetted) and the wide read
+/// of one of them still find few disks (5 of its 21).
+const CONTENDER_COVER: f64 = 0.8;
 /// Each of two classes holds at least this fraction of the disks …
 const MIN_CLASS_SHARE: f64 = 0.1;
 /// … and this fraction of their area, …
@@ -104,7 +110,7 @@ const MIN_RANGE_HALF: f64 = 0.113;
 pub struct SizeEstimate {
     /// The size classes, smallest first.
     pub classes: Vec<RadiusRange>,
-    /// The model of the picture that found the most disk area.
+    /// The model of the picture whose disks of step 2 cover the most area.
     pub picture: PictureKind,
     /// The radius of the bin that found the most disk area, pixels.
     pub best_radius: f64,
@@ -114,13 +120,14 @@ pub struct SizeEstimate {
 }
 
 /// One radius bin of the scan: for the model that covered most, the area fraction of the
-/// window its packing's disks cover, the model and how many disks it found.
-#[derive(Clone, Copy)]
+/// window its packing's disks cover and how many disks it found.
 struct Bin {
     radius: f64,
     covered: f64,
-    picture: PictureKind,
     disks: usize,
+    /// The area each model's disks cover, as a fraction of the window (models that found
+    /// fewer than [`MIN_DISKS`] left out).
+    covers: Vec<(PictureKind, f64)>,
 }
 
 /// Estimates the size classes of the disks on `image` with each of `models` (each on its
@@ -142,8 +149,8 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
             let mut bin = Bin {
                 radius,
                 covered: 0.0,
-                picture: models[0],
                 disks: 0,
+                covers: Vec::new(),
             };
             let Ok(resized) = super::resized(&window, factor) else {
                 return bin;
@@ -153,11 +160,16 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
                     min: radius / SCAN_STEP / factor,
                     max: radius * SCAN_STEP / factor,
                 };
+                // Without retries: a bin is scored by the area its packing covers, which the
+                // disks found at once give (with step 2's contenders, the same estimates on
+                // the development set's photos and variants but one, which took its original's;
+                // Bellybutton's detection 10.4 / 9.4 → 8.1 / 9.1 s, alternating runs).
                 let Ok(mut found) = disks::detect(
                     &kind.view(&resized),
                     &[class],
                     Region::LargestCluster,
                     kind.foreground(),
+                    false,
                 ) else {
                     continue;
                 };
@@ -168,13 +180,12 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
                     .map(|d| std::f64::consts::PI * (d.circle.r * factor).powi(2))
                     .sum::<f64>()
                     / window_area;
-                if found.disks.len() >= MIN_DISKS && covered > bin.covered {
-                    bin = Bin {
-                        radius,
-                        covered,
-                        picture: kind,
-                        disks: found.disks.len(),
-                    };
+                if found.disks.len() < MIN_DISKS {
+                    continue;
+                }
+                bin.covers.push((kind, covered));
+                if covered > bin.covered {
+                    (bin.covered, bin.disks) = (covered, found.disks.len());
                 }
             }
             bin
@@ -203,19 +214,32 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
     while k + 1 < scan.len() && scan[k + 1].covered > scan[k].covered {
         k += 1;
     }
-    let Bin {
-        radius: best_radius,
-        picture,
-        ..
-    } = scan[k];
+    let best = &scan[k];
+    let best_radius = best.radius;
 
     // The radii, from the centred window first and from the whole picture where the window
-    // holds too few disks (a packing off the picture's centre).
+    // holds too few disks (a packing off the picture's centre), of each contending model.
     let side_px = (WIDE_WINDOW_DIAMETERS * 2.0 * best_radius).ceil() as usize;
-    let mut radii = wide_radii(&image.centre_crop(side_px, side_px), picture, best_radius)?;
-    if radii.len() < MIN_WIDE_DISKS && side_px < image.width.max(image.height) {
-        radii = wide_radii(image, picture, best_radius)?;
+    let window = image.centre_crop(side_px, side_px);
+    let mut chosen: Option<(PictureKind, Vec<f64>)> = None;
+    let mut most_covered = 0.0;
+    for &(kind, covered) in &best.covers {
+        if covered < CONTENDER_COVER * best.covered {
+            continue;
+        }
+        let (mut radii, mut read_on) = (wide_radii(&window, kind, best_radius)?, &window);
+        if radii.len() < MIN_WIDE_DISKS && side_px < image.width.max(image.height) {
+            (radii, read_on) = (wide_radii(image, kind, best_radius)?, image);
+        }
+        let covered =
+            radii.iter().map(|r| r * r).sum::<f64>() / (read_on.width * read_on.height) as f64;
+        if chosen.is_none() || covered > most_covered {
+            (chosen, most_covered) = (Some((kind, radii)), covered);
+        }
     }
+    let Some((picture, mut radii)) = chosen else {
+        return Err(no_sizes(0));
+    };
     if radii.len() < MIN_DISKS {
         return Err(no_sizes(radii.len()));
     }
@@ -265,6 +289,7 @@ fn wide_radii(
         &classes,
         Region::LargestCluster,
         picture.foreground(),
+        true,
     )?;
     disks::keep_region(&mut found, Region::LargestCluster);
     Ok(found
