@@ -458,15 +458,17 @@ fn find_disks(
         .zip(fits.par_iter_mut())
         .map(|(&(c, class), tried)| first_pass(image, c, classes[class], rule, tried, false))
         .collect();
-    let settled = inside_strong(candidates, &first);
-    first
-        .par_iter_mut()
-        .zip(candidates.par_iter().zip(fits.par_iter_mut()))
-        .zip(settled.par_iter())
-        .filter(|((result, _), &settled)| retry && result.is_err() && !settled)
-        .for_each(|((result, (&(c, class), tried)), _)| {
-            *result = first_pass(image, c, classes[class], rule, tried, true);
-        });
+    if retry {
+        let settled = inside_strong(candidates, &first);
+        first
+            .par_iter_mut()
+            .zip(candidates.par_iter().zip(fits.par_iter_mut()))
+            .zip(settled.par_iter())
+            .filter(|((result, _), &settled)| result.is_err() && !settled)
+            .for_each(|((result, (&(c, class), tried)), _)| {
+                *result = first_pass(image, c, classes[class], rule, tried, true);
+            });
+    }
     let mut kept: Vec<(Refined, usize)> = Vec::new();
     for ((c, class), refined) in candidates.iter().zip(first) {
         match refined {

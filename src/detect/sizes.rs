@@ -174,12 +174,7 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
                     continue;
                 };
                 disks::keep_region(&mut found, Region::LargestCluster);
-                let covered: f64 = found
-                    .disks
-                    .iter()
-                    .map(|d| std::f64::consts::PI * (d.circle.r * factor).powi(2))
-                    .sum::<f64>()
-                    / window_area;
+                let covered = cover(found.disks.iter().map(|d| d.circle.r * factor), window_area);
                 if found.disks.len() < MIN_DISKS {
                     continue;
                 }
@@ -231,10 +226,12 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
         if radii.len() < MIN_WIDE_DISKS && side_px < image.width.max(image.height) {
             (radii, read_on) = (wide_radii(image, kind, best_radius)?, image);
         }
-        let covered =
-            radii.iter().map(|r| r * r).sum::<f64>() / (read_on.width * read_on.height) as f64;
-        if chosen.is_none() || covered > most_covered {
-            (chosen, most_covered) = (Some((kind, radii)), covered);
+        let read_cover = cover(
+            radii.iter().copied(),
+            (read_on.width * read_on.height) as f64,
+        );
+        if chosen.is_none() || read_cover > most_covered {
+            (chosen, most_covered) = (Some((kind, radii)), read_cover);
         }
     }
     let Some((picture, mut radii)) = chosen else {
@@ -250,6 +247,11 @@ pub fn estimate(image: &GreyImage, models: &[PictureKind]) -> Result<SizeEstimat
         best_radius,
         radii,
     })
+}
+
+/// The fraction of an area of `area_px` pixels that disks of radii `radii` (pixels) cover.
+fn cover(radii: impl Iterator<Item = f64>, area_px: f64) -> f64 {
+    radii.map(|r| std::f64::consts::PI * (r * r)).sum::<f64>() / area_px
 }
 
 /// The factor by which `image` is resized (÷, [`super::resized`]) to read disks of radius `r`:
