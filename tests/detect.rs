@@ -1054,7 +1054,8 @@ fn a_dark_field_picture_with_bright_rims_is_read_alone() {
 }
 
 /// Without --radius the sizes are read off the picture: one class for a monodisperse packing,
-/// two for a bidisperse one, each holding its true radii, and `photonet detect` reports them.
+/// two for a bidisperse one, each holding its true radii, and `photonet detect` reports them in
+/// a form `--radius` takes back.
 #[test]
 fn the_disks_sizes_are_estimated_when_none_are_given() {
     use photonet::detect::{sizes, PictureKind};
@@ -1095,29 +1096,71 @@ fn the_disks_sizes_are_estimated_when_none_are_given() {
         for c in &classes {
             assert!(c.max / c.min < 1.3, "{classes:?} too wide");
         }
-        if size_ratio == 1.0 {
-            let tmp = util::tempdir();
-            let png = tmp.path().join("bright.png");
-            bright.to_luma8().save(&png).unwrap();
-            let out_dir = tmp.path().join("out");
-            let out = util::run(&[
-                "detect",
-                png.to_str().unwrap(),
-                "--out",
-                out_dir.to_str().unwrap(),
-            ]);
-            let (stdout, stderr) = util::text(&out);
-            assert!(out.status.success(), "{stderr}");
-            assert!(
-                stdout.contains("radii estimated from the picture"),
-                "{stdout}"
-            );
-            let found = frame_particles(&out_dir.join("bright"));
-            assert!(
-                found as f64 >= 0.98 * radii.len() as f64,
-                "{found} of {}",
-                radii.len()
-            );
+        let tmp = util::tempdir();
+        let png = tmp.path().join("bright.png");
+        bright.to_luma8().save(&png).unwrap();
+        let out_dir = tmp.path().join("out");
+        let out = util::run(&[
+            "detect",
+            png.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
+        let (stdout, stderr) = util::text(&out);
+        assert!(out.status.success(), "{stderr}");
+        assert!(
+            stdout.contains("radii estimated from the picture"),
+            "{stdout}"
+        );
+        let found = frame_particles(&out_dir.join("bright"));
+        assert!(
+            found as f64 >= 0.98 * radii.len() as f64,
+            "{found} of {}",
+            radii.len()
+        );
+        // The reported classes, given back as --radius (touching ones too), are taken.
+        let reported = stdout
+            .split("radii estimated from the picture: ")
+            .nth(1)
+            .and_then(|rest| rest.split(" px").next())
+            .unwrap_or_else(|| panic!("no classes in {stdout}"));
+        let mut given = vec!["detect", png.to_str().unwrap(), "--out"];
+        let given_dir = tmp.path().join("given");
+        given.push(given_dir.to_str().unwrap());
+        for class in reported.split(", ") {
+            given.extend(["--radius", class]);
+        }
+        let out = util::run(&given);
+        assert!(out.status.success(), "{reported}: {}", util::text(&out).1);
+        let given_found = frame_particles(&given_dir.join("bright"));
+        assert!(
+            given_found as f64 >= 0.98 * radii.len() as f64,
+            "{given_found} of {} with {reported}",
+            radii.len()
+        );
+        if let [small, large] = classes[..] {
+            // Touching classes are taken; overlapping ones refused.
+            let cut = (small.max * large.min).sqrt();
+            for (upper, ok) in [(cut, true), (cut + 1.0, false)] {
+                let (a, b) = (
+                    format!("{:.3}:{upper:.3}", small.min),
+                    format!("{cut:.3}:{:.3}", large.max),
+                );
+                let out = util::run(&[
+                    "detect",
+                    png.to_str().unwrap(),
+                    "--out",
+                    tmp.path().join("touching").to_str().unwrap(),
+                    "--radius",
+                    &a,
+                    "--radius",
+                    &b,
+                ]);
+                let (_, stderr) = util::text(&out);
+                assert_eq!(out.status.success(), ok, "{a} {b}: {stderr}");
+                assert!(ok || stderr.contains("overlap"), "{stderr}");
+            }
+        } else {
             // A picture without disks is refused by name, and nothing is written.
             let blank = tmp.path().join("blank.png");
             image::GrayImage::from_pixel(200, 200, image::Luma([90]))

@@ -203,7 +203,8 @@ impl DetectArgs {
         }
         classes.sort_by(|a, b| a.min.total_cmp(&b.min));
         for pair in classes.windows(2) {
-            if pair[1].min <= pair[0].max {
+            // Classes may touch, as the size estimate's do (its report can be given back).
+            if pair[1].min < pair[0].max {
                 bail!(
                     "size classes {}:{} and {}:{} overlap",
                     pair[0].min,
