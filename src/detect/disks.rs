@@ -356,20 +356,27 @@ pub fn detect(
     foreground: Foreground,
     retry: bool,
 ) -> Result<Detection, super::DetectError> {
-    let mut candidates: Vec<(Circle, usize)> = Vec::new();
+    let mut found: Vec<(hough::Candidate, usize)> = Vec::new();
     for (k, class) in classes.iter().enumerate() {
-        candidates.extend(
+        found.extend(
             hough::find_circles(image, class.min, class.max, foreground)?
                 .into_iter()
                 .map(|c| (c, k)),
         );
     }
-    let circles: Vec<Circle> = candidates.iter().map(|c| c.0).collect();
-    // Falls are positive, so the median is too wherever the steepest passes.
+    let circles: Vec<Circle> = found.iter().map(|c| c.0.circle).collect();
+    // Falls are positive, so the median is too wherever the steepest passes. Every candidate
+    // counts in the typical fall, as MIN_FALL_FRACTION was set with; those centred where the
+    // picture is flat are not fitted (on `frame_100`, 1,500 of 3,700 in its dark margins).
     let (contrast, steepest) = rim_contrast(image, &circles);
     if steepest < MIN_RIM_FALL {
         return Ok(Detection::default());
     }
+    let candidates: Vec<(Circle, usize)> = found
+        .iter()
+        .filter(|(c, _)| !c.flat)
+        .map(|&(c, k)| (c.circle, k))
+        .collect();
     let min_fall = MIN_FALL_FRACTION * contrast;
     // A pass at the tolerance of a sharp rim finds the disks on which the picture's parallax
     // is measured; where there is one, the picture is read again with it. That pass measures

@@ -25,6 +25,12 @@
 //!   distance is r_min/2. Every disk must become a candidate. The extra candidates (circles in
 //!   the gaps, a disk found twice) are rejected by the rim check of the refinement and by the
 //!   duplicate rule in [`super::disks`].
+//! * **Flat regions flagged.** Where the picture is flat (a dark margin outside the container,
+//!   a blank background), the local mean follows the pixel noise and the mask is speckle, in
+//!   which the transform finds circles by the thousand. A candidate whose centre's window
+//!   spreads less than [`FLAT_NOISE_SIGMAS`] times the pixel noise is flagged
+//!   ([`Candidate::flat`]) and not refined: its whole circle lies in noise. A disk's window
+//!   always holds its rim, so no disk that stands out of the noise is flagged.
 //!
 //! A light field's picture, inverted, has its gaps darkest, but an unloaded disk there can sit
 //! below the local mean of fringed neighbours (their dark fringes are bright once inverted) and
@@ -85,6 +91,12 @@ const PEAK_NEAR_CANDIDATE: f64 = 0.2;
 const PEAK_NEAR_PEAK: f64 = 0.5;
 /// The accumulator threshold never falls below this many votes (tiny radii).
 const MIN_VOTES: f64 = 4.0;
+/// A candidate is centred where the picture is flat when the grey levels' standard deviation
+/// over the local mean's window there is under this many times the pixel noise.
+const FLAT_NOISE_SIGMAS: f64 = 2.0;
+/// White noise of σ less its Gaussian smoothing of s = 1 px has a standard deviation of this
+/// times σ: √(1 − 2 w₀ + 1/(4π s²)), w₀ = 1/(2π s²) the kernel's centre weight.
+const NOISE_RESIDUAL_RATIO: f64 = 0.87;
 
 /// How the disks stand out of the picture the candidates are searched on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -121,10 +133,15 @@ fn box_mean(image: &Mat, window: i32) -> opencv::Result<Mat> {
     Ok(mean)
 }
 
+/// The side of the local mean's window for disks up to `r_max`, pixels (odd).
+fn mean_window(r_max: f64) -> i32 {
+    ((MEAN_WINDOW_DIAMETERS * 2.0 * r_max) as i32).max(3) | 1
+}
+
 /// The foreground mask (0 or 255) and its smoothed version, which the transform sees.
 fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat, Mat)> {
     let mut mask = Mat::default();
-    let window = ((MEAN_WINDOW_DIAMETERS * 2.0 * r_max) as i32).max(3) | 1;
+    let window = mean_window(r_max);
     match foreground {
         Foreground::LocalMean => {
             core::compare(raw, &box_mean(raw, window)?, &mut mask, core::CMP_GT)?;
@@ -171,6 +188,40 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
     }
     let smooth = gaussian(&mask)?;
     Ok((mask, smooth))
+}
+
+/// The standard deviation of the picture's pixel noise: the robust spread of each pixel's
+/// difference from its Gaussian smoothing ([`MASK_SIGMA_PX`]) over [`NOISE_RESIDUAL_RATIO`]
+/// (edges and texture are a minority of the pixels and do not move the median).
+fn pixel_noise(raw: &Mat) -> opencv::Result<f64> {
+    let smooth = gaussian(raw)?;
+    let (s, r) = (smooth.data_typed::<f32>()?, raw.data_typed::<f32>()?);
+    let residual: Vec<f32> = s.iter().zip(r).map(|(a, b)| (b - a).abs()).collect();
+    let [median] = super::percentiles(&residual, [0.5]);
+    Ok(MAD_TO_SIGMA * median as f64 / NOISE_RESIDUAL_RATIO)
+}
+
+/// Whether the picture is flat at each of `circles`' centres: the variance of `raw` over a
+/// `window` × `window` box there, E[v²] − E[v]², under ([`FLAT_NOISE_SIGMAS`] × the pixel
+/// noise)².
+fn flat_at(raw: &Mat, window: i32, circles: &[Circle]) -> opencv::Result<Vec<bool>> {
+    let noise = pixel_noise(raw)?;
+    let mut square = Mat::default();
+    core::multiply(raw, raw, &mut square, 1.0, -1)?;
+    let (mean, mean_square) = (box_mean(raw, window)?, box_mean(&square, window)?);
+    let (cols, rows) = (raw.cols(), raw.rows());
+    circles
+        .iter()
+        .map(|c| {
+            let (x, y) = (
+                (c.x as i32).clamp(0, cols - 1),
+                (c.y as i32).clamp(0, rows - 1),
+            );
+            let m = *mean.at_2d::<f32>(y, x)? as f64;
+            let variance = *mean_square.at_2d::<f32>(y, x)? as f64 - m * m;
+            Ok(variance < (FLAT_NOISE_SIGMAS * noise).powi(2))
+        })
+        .collect()
 }
 
 /// `image` smoothed by a Gaussian of σ = [`MASK_SIGMA_PX`].
@@ -244,6 +295,19 @@ fn distance_peaks(mask: &Mat, r_min: f64, r_max: f64) -> opencv::Result<Vec<Circ
     Ok(out)
 }
 
+/// A candidate disk.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Candidate {
+    /// Its circle.
+    pub circle: Circle,
+    /// Whether the picture is flat about its centre (the grey levels' spread over the local
+    /// mean's window, two diameters a side, is under [`FLAT_NOISE_SIGMAS`] times the pixel
+    /// noise): the whole circle lies in pixel noise and has no rim. On a flat background the
+    /// local mean follows the noise and the mask is speckle, which the transform reads as
+    /// circles by the thousand.
+    pub flat: bool,
+}
+
 /// Candidate circles with radii in [r_min, r_max] pixels: the transform's, then the peaks of
 /// the mask's distance map.
 ///
@@ -255,9 +319,9 @@ pub fn find_circles(
     r_min: f64,
     r_max: f64,
     foreground: Foreground,
-) -> Result<Vec<Circle>, super::DetectError> {
+) -> Result<Vec<Candidate>, super::DetectError> {
     let scale = (r_min / COARSE_RADIUS_PX).floor().max(1.0);
-    let run = || -> opencv::Result<Vec<Circle>> {
+    let run = || -> opencv::Result<Vec<Candidate>> {
         let full =
             Mat::new_rows_cols_with_data(image.height as i32, image.width as i32, &image.data)?;
         let raw = if scale > 1.0 {
@@ -313,14 +377,87 @@ pub fn find_circles(
                 circles.push(p);
             }
         }
+        let flat = flat_at(&raw, mean_window(r_max), &circles)?;
         Ok(circles
             .into_iter()
-            .map(|c| Circle {
-                x: c.x * scale,
-                y: c.y * scale,
-                r: c.r * scale,
+            .zip(flat)
+            .map(|(c, flat)| Candidate {
+                circle: Circle {
+                    x: c.x * scale,
+                    y: c.y * scale,
+                    r: c.r * scale,
+                },
+                flat,
             })
             .collect())
     };
     Ok(run()?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+
+    /// A `side` × `side` picture of grey levels `level(x, y)` plus Gaussian noise of `sigma`.
+    fn noisy(side: usize, sigma: f64, level: impl Fn(f64, f64) -> f64) -> GreyImage {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let noise = Normal::new(0.0, sigma).unwrap();
+        let data = (0..side * side)
+            .map(|i| {
+                let (x, y) = ((i % side) as f64 + 0.5, (i / side) as f64 + 0.5);
+                (level(x, y) + noise.sample(&mut rng)) as f32
+            })
+            .collect();
+        GreyImage {
+            width: side,
+            height: side,
+            data,
+        }
+    }
+
+    /// The circles the transform reads in the speckle of a flat, noisy region are flagged
+    /// flat, and every disk of a noisy packing is a candidate that is not.
+    #[test]
+    fn circles_in_flat_noise_are_flagged_and_disks_are_not() {
+        let sigma = 0.02;
+        let flat = noisy(300, sigma, |_, _| 0.3);
+        let mat = Mat::new_rows_cols_with_data(300, 300, &flat.data)
+            .and_then(|m| m.try_clone())
+            .unwrap();
+        let measured = pixel_noise(&mat).unwrap();
+        assert!((measured / sigma - 1.0).abs() < 0.1, "noise {measured}");
+        let found = find_circles(&flat, 10.0, 13.0, Foreground::LocalMean).unwrap();
+        let kept = found.iter().filter(|c| !c.flat).count();
+        assert!(found.len() > 100, "{} circles in noise", found.len());
+        assert!(
+            kept <= 2,
+            "{kept} of {} circles in noise not flat",
+            found.len()
+        );
+
+        let centres: Vec<(f64, f64)> = (0..9)
+            .map(|k| (60.0 + 90.0 * (k % 3) as f64, 60.0 + 90.0 * (k / 3) as f64))
+            .collect();
+        let packing = noisy(300, sigma, |x, y| {
+            let inside = centres
+                .iter()
+                .any(|&(cx, cy)| (x - cx).hypot(y - cy) < 12.0);
+            if inside {
+                0.7
+            } else {
+                0.3
+            }
+        });
+        let found = find_circles(&packing, 10.0, 13.0, Foreground::LocalMean).unwrap();
+        for &(cx, cy) in &centres {
+            assert!(
+                found
+                    .iter()
+                    .any(|c| !c.flat && (c.circle.x - cx).hypot(c.circle.y - cy) < 2.0),
+                "no candidate at ({cx}, {cy}) among {found:?}"
+            );
+        }
+    }
 }
