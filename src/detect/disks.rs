@@ -356,15 +356,15 @@ pub fn detect(
     foreground: Foreground,
     retry: bool,
 ) -> Result<Detection, super::DetectError> {
-    let mut found: Vec<(hough::Candidate, usize)> = Vec::new();
+    let mut all_candidates: Vec<(hough::Candidate, usize)> = Vec::new();
     for (k, class) in classes.iter().enumerate() {
-        found.extend(
+        all_candidates.extend(
             hough::find_circles(image, class.min, class.max, foreground)?
                 .into_iter()
                 .map(|c| (c, k)),
         );
     }
-    let circles: Vec<Circle> = found.iter().map(|c| c.0.circle).collect();
+    let circles: Vec<Circle> = all_candidates.iter().map(|c| c.0.circle).collect();
     // Falls are positive, so the median is too wherever the steepest passes. Every candidate
     // counts in the typical fall, as MIN_FALL_FRACTION was set with; those centred where the
     // picture is flat are not fitted (on `frame_100`, 1,500 of 3,700 in its dark margins).
@@ -372,7 +372,7 @@ pub fn detect(
     if steepest < MIN_RIM_FALL {
         return Ok(Detection::default());
     }
-    let candidates: Vec<(Circle, usize)> = found
+    let candidates: Vec<(Circle, usize)> = all_candidates
         .iter()
         .filter(|(c, _)| !c.flat)
         .map(|&(c, k)| (c.circle, k))
