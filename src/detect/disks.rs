@@ -367,7 +367,7 @@ pub fn detect(
     let circles: Vec<Circle> = all_candidates.iter().map(|c| c.0.circle).collect();
     // Falls are positive, so the median is too wherever the steepest passes. Every candidate
     // counts in the typical fall, as MIN_FALL_FRACTION was set with; those centred where the
-    // picture is flat are not fitted (on `frame_100`, 1,500 of 3,700 in its dark margins).
+    // picture is flat are not fitted (on `frame_100`, 1,350 of 3,700 in its dark margins).
     let (contrast, steepest) = rim_contrast(image, &circles);
     if steepest < MIN_RIM_FALL {
         return Ok(Detection::default());

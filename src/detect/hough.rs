@@ -172,14 +172,7 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
             let (s, r) = (smooth.data_typed::<f32>()?, raw.data_typed::<f32>()?);
             let [background, dark] =
                 super::percentiles(s, [BACKGROUND_PERCENTILE, NOISE_PERCENTILE]);
-            let residual: Vec<f32> = s
-                .iter()
-                .zip(r)
-                .filter(|(a, _)| **a <= dark)
-                .map(|(a, b)| (b - a).abs())
-                .collect();
-            let [median] = super::percentiles(&residual, [0.5]);
-            let noise = MAD_TO_SIGMA * median as f64;
+            let noise = residual_spread(s, r, |v| v <= dark);
             // A Gaussian of σ px averages over about 4π σ² pixels.
             let smoothed_noise = noise / (4.0 * std::f64::consts::PI).sqrt() / MASK_SIGMA_PX;
             let level = background as f64 + (NOISE_SIGMAS * smoothed_noise).max(MIN_STEP);
@@ -196,9 +189,20 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
 fn pixel_noise(raw: &Mat) -> opencv::Result<f64> {
     let smooth = gaussian(raw)?;
     let (s, r) = (smooth.data_typed::<f32>()?, raw.data_typed::<f32>()?);
-    let residual: Vec<f32> = s.iter().zip(r).map(|(a, b)| (b - a).abs()).collect();
+    Ok(residual_spread(s, r, |_| true) / NOISE_RESIDUAL_RATIO)
+}
+
+/// The robust spread (MAD × [`MAD_TO_SIGMA`]) of `raw − smooth` over the pixels whose smoothed
+/// level `keep` holds.
+fn residual_spread(smooth: &[f32], raw: &[f32], keep: impl Fn(f32) -> bool) -> f64 {
+    let residual: Vec<f32> = smooth
+        .iter()
+        .zip(raw)
+        .filter(|(a, _)| keep(**a))
+        .map(|(a, b)| (b - a).abs())
+        .collect();
     let [median] = super::percentiles(&residual, [0.5]);
-    Ok(MAD_TO_SIGMA * median as f64 / NOISE_RESIDUAL_RATIO)
+    MAD_TO_SIGMA * median as f64
 }
 
 /// Whether the picture is flat at each of `circles`' centres: the variance of `raw` over a
