@@ -93,51 +93,85 @@ impl RimRule {
 /// Bilinear intensity at (x, y) in pixel coordinates (pixel centres at half-integers), or
 /// `None` outside the image.
 pub(crate) fn sample(image: &GreyImage, x: f64, y: f64) -> Option<f64> {
+    inside(image, x, y).then(|| {
+        let (u, v) = (x - 0.5, y - 0.5);
+        bilinear(image, u, v)
+    })
+}
+
+/// Whether (x, y) has the four pixels [`sample`] reads.
+fn inside(image: &GreyImage, x: f64, y: f64) -> bool {
     let (u, v) = (x - 0.5, y - 0.5);
-    if u < 0.0 || v < 0.0 {
-        return None;
-    }
     // u, v ≥ 0, so truncation is the floor (without a libm call on the hottest path).
-    let (c, r) = (u as usize, v as usize);
+    u >= 0.0 && v >= 0.0 && (u as usize) + 1 < image.width && (v as usize) + 1 < image.height
+}
+
+/// The bilinear intensity at (u, v) = (x − ½, y − ½), a point [`inside`] the picture. Pixel
+/// indices are converted as `i32`, cheaper than `usize` (pictures are narrower than 2³¹ px).
+fn bilinear(image: &GreyImage, u: f64, v: f64) -> f64 {
+    let (col, row) = (u as i32, v as i32);
+    let (a, b) = (u - col as f64, v - row as f64);
     let w = image.width;
-    if c + 1 >= w || r + 1 >= image.height {
-        return None;
-    }
-    let (a, b) = (u - c as f64, v - r as f64);
-    let i = r * w + c;
-    let at = |k: usize| image.data[k] as f64;
-    Some(
-        (1.0 - a) * (1.0 - b) * at(i)
-            + a * (1.0 - b) * at(i + 1)
-            + (1.0 - a) * b * at(i + w)
-            + a * b * at(i + w + 1),
-    )
+    let i = row as usize * w + col as usize;
+    let (top, bottom) = (&image.data[i..i + 2], &image.data[i + w..i + w + 2]);
+    (1.0 - a) * (1.0 - b) * top[0] as f64
+        + a * (1.0 - b) * top[1] as f64
+        + (1.0 - a) * b * bottom[0] as f64
+        + a * b * bottom[1] as f64
+}
+
+/// Scratch space of [`rim_on_ray`]: the samples' coordinates and intensities.
+#[derive(Default)]
+struct RayScratch {
+    u: Vec<f64>,
+    v: Vec<f64>,
+    values: Vec<f64>,
 }
 
 /// The rim along the ray in direction (cos θ, sin θ) = `dir` from `c`, searched within `half`
 /// pixels of c.r: (distance from the centre, steepness of the fall in intensity per pixel), or
-/// `None` off the image or without a fall. `values` is scratch space for the samples.
+/// `None` off the image or without a fall.
+///
+/// The detection's hottest loop (`frame_100`, 2.8 Mpx, samples 8 × 10⁸ points with its sizes
+/// estimated), so
+/// it is [`sample`] along the ray with the same arithmetic, arranged for speed: each
+/// coordinate of the samples is monotone in their index (every operation rounds
+/// monotonically), so the ray is inside the picture when its two ends are, and the coordinates
+/// are computed in loops of their own, which the compiler vectorizes.
 fn rim_on_ray(
     image: &GreyImage,
     c: Circle,
     dir: (f64, f64),
     half: f64,
-    values: &mut Vec<f64>,
+    scratch: &mut RayScratch,
 ) -> Option<(f64, f64)> {
     const STEP: f64 = 0.5;
     let (dx, dy) = dir;
     let n = (2.0 * half / STEP) as usize + 1;
     let start = (c.r - half).max(1.0);
-    values.clear();
-    for k in 0..n {
-        let s = start + k as f64 * STEP;
-        values.push(sample(image, c.x + s * dx, c.y + s * dy)?);
+    let end = start + (n - 1) as f64 * STEP;
+    if n < 5
+        || !inside(image, c.x + start * dx, c.y + start * dy)
+        || !inside(image, c.x + end * dx, c.y + end * dy)
+    {
+        return None;
     }
+    let RayScratch { u, v, values } = scratch;
+    u.clear();
+    v.clear();
+    u.extend((0..n).map(|k| c.x + (start + k as f64 * STEP) * dx - 0.5));
+    v.extend((0..n).map(|k| c.y + (start + k as f64 * STEP) * dy - 0.5));
+    values.clear();
+    values.extend(u.iter().zip(v.iter()).map(|(&u, &v)| bilinear(image, u, v)));
     // Fall over ±1 px (two steps each side) at every sample; the steepest, the last of equals.
     let fall = |k: usize| (values[k - 2] - values[k + 2]) / (4.0 * STEP);
-    let (best, peak) = (2..n.saturating_sub(2))
-        .map(|k| (k, fall(k)))
-        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    let (mut best, mut peak) = (2, fall(2));
+    for (k, window) in values.windows(5).enumerate().skip(1) {
+        let f = (window[0] - window[4]) / (4.0 * STEP);
+        if f.total_cmp(&peak).is_ge() {
+            (best, peak) = (k + 2, f);
+        }
+    }
     if peak <= 0.0 || best < 3 || best + 3 >= n {
         return None;
     }
@@ -285,7 +319,7 @@ impl Rays {
         let mut points = Vec::with_capacity(self.count);
         let mut outline_points = Vec::with_capacity(self.count);
         let mut free = 0;
-        let mut values = Vec::new();
+        let mut scratch = RayScratch::default();
         for &(cos, sin) in &self.unmasked {
             let bulge = rule.parallax.bulge(c.x, c.y, (cos, sin));
             // A ray whose search window leaves the picture cannot see the rim (a disk cut by
@@ -304,7 +338,7 @@ impl Rays {
                 r: c.r + bulge,
                 ..c
             };
-            if let Some((s, fall)) = rim_on_ray(image, outline, (cos, sin), half, &mut values) {
+            if let Some((s, fall)) = rim_on_ray(image, outline, (cos, sin), half, &mut scratch) {
                 if fall >= rule.min_fall {
                     outline_points.push((c.x + s * cos, c.y + s * sin));
                     let s = s - bulge;
@@ -571,12 +605,12 @@ fn hull_fit(points: &[(f64, f64)], start: Circle, u: [f64; 2]) -> Option<(Circle
 
 /// The steepest fall found on each of `rays` rays of `c` (for the image's rim contrast).
 pub fn rim_falls(image: &GreyImage, c: Circle, rays: usize) -> Vec<f64> {
-    let mut values = Vec::new();
+    let mut scratch = RayScratch::default();
     (0..rays)
         .filter_map(|k| {
             let theta = 2.0 * std::f64::consts::PI * k as f64 / rays as f64;
             let dir = (theta.cos(), theta.sin());
-            rim_on_ray(image, c, dir, (0.35 * c.r).max(3.0), &mut values).map(|(_, fall)| fall)
+            rim_on_ray(image, c, dir, (0.35 * c.r).max(3.0), &mut scratch).map(|(_, fall)| fall)
         })
         .collect()
 }
@@ -681,6 +715,89 @@ mod tests {
         let cut = refine(&disk_image(w, h, x0, y0, r0), c, &[], rule(0.05)).expect("refines");
         assert!(cut.coverage > 0.4, "{cut:?}");
         assert!(rim_shown(&cut));
+    }
+
+    /// [`rim_on_ray`] as its doc states it, sample by sample: `None` where any sample is off
+    /// the picture, else the parabola's peak about the steepest fall (the last of equals).
+    fn rim_on_ray_by_definition(
+        image: &GreyImage,
+        c: Circle,
+        (dx, dy): (f64, f64),
+        half: f64,
+    ) -> Option<(f64, f64)> {
+        let n = (2.0 * half / 0.5) as usize + 1;
+        let start = (c.r - half).max(1.0);
+        let values = (0..n)
+            .map(|k| {
+                let s = start + k as f64 * 0.5;
+                sample(image, c.x + s * dx, c.y + s * dy)
+            })
+            .collect::<Option<Vec<f64>>>()?;
+        let fall = |k: usize| (values[k - 2] - values[k + 2]) / 2.0;
+        let (best, peak) = (2..n.saturating_sub(2))
+            .map(|k| (k, fall(k)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+        if peak <= 0.0 || best < 3 || best + 3 >= n {
+            return None;
+        }
+        let (fm, fp) = (fall(best - 1), fall(best + 1));
+        let curvature = fm - 2.0 * peak + fp;
+        let offset = if curvature < 0.0 {
+            (0.5 * (fm - fp) / curvature).clamp(-0.5, 0.5)
+        } else {
+            0.0
+        };
+        Some((start + (best as f64 + offset) * 0.5, peak))
+    }
+
+    /// The fast ray search gives the definition's result to the bit, on rays inside the
+    /// picture, across its edges and off it, on a noisy disk with plateaus of equal falls.
+    #[test]
+    fn the_rim_on_a_ray_is_its_definition_to_the_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut image = disk_image(90, 70, 41.3, 33.8, 21.6);
+        for (k, v) in image.data.iter_mut().enumerate() {
+            // Quantized noise, so that equal falls occur; a flat band at the right.
+            *v = if k % 90 > 80 {
+                0.25
+            } else {
+                ((*v + 0.1 * rng.gen::<f32>()) * 16.0).round() / 16.0
+            };
+        }
+        let (mut found, mut off, mut cut) = (0, 0, 0);
+        let mut scratch = RayScratch::default();
+        for _ in 0..20_000 {
+            let c = Circle {
+                x: rng.gen_range(-10.0..100.0),
+                y: rng.gen_range(-10.0..80.0),
+                r: rng.gen_range(2.0..40.0),
+            };
+            let theta: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
+            let dir = (theta.cos(), theta.sin());
+            let half = rng.gen_range(0.5..15.0);
+            let fast = rim_on_ray(&image, c, dir, half, &mut scratch);
+            let defined = rim_on_ray_by_definition(&image, c, dir, half);
+            assert_eq!(
+                fast.map(|(s, f)| (s.to_bits(), f.to_bits())),
+                defined.map(|(s, f)| (s.to_bits(), f.to_bits())),
+                "{c:?} {dir:?} {half}"
+            );
+            let start = (c.r - half).max(1.0);
+            let ends_inside = [start, start + ((2.0 * half / 0.5) as usize) as f64 * 0.5]
+                .map(|s| sample(&image, c.x + s * dir.0, c.y + s * dir.1).is_some());
+            match (fast.is_some(), ends_inside) {
+                (true, _) => found += 1,
+                (false, [false, false]) => off += 1,
+                (false, [a, b]) if a != b => cut += 1,
+                _ => {}
+            }
+        }
+        // The draws cover every case: rims found, rays off the picture and rays across its edge.
+        assert!(
+            found > 1_000 && off > 1_000 && cut > 1_000,
+            "{found} {off} {cut}"
+        );
     }
 
     #[test]
