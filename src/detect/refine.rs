@@ -133,9 +133,8 @@ struct RayScratch {
 /// `None` off the image or without a fall.
 ///
 /// The detection's hottest loop (`frame_100`, 2.8 Mpx, samples 8 × 10⁸ points with its sizes
-/// estimated), so
-/// it is [`sample`] along the ray with the same arithmetic, arranged for speed: each
-/// coordinate of the samples is monotone in their index (every operation rounds
+/// estimated), so it is [`sample`] along the ray with the same arithmetic, arranged for speed:
+/// each coordinate of the samples is monotone in their index (every operation rounds
 /// monotonically), so the ray is inside the picture when its two ends are, and the coordinates
 /// are computed in loops of their own, which the compiler vectorizes.
 fn rim_on_ray(
