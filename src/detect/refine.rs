@@ -108,6 +108,7 @@ fn inside(image: &GreyImage, x: f64, y: f64) -> bool {
 
 /// The bilinear intensity at (u, v) = (x − ½, y − ½), a point [`inside`] the picture. Pixel
 /// indices are converted as `i32`, cheaper than `usize` (pictures are narrower than 2³¹ px).
+#[inline(always)]
 fn bilinear(image: &GreyImage, u: f64, v: f64) -> f64 {
     let (col, row) = (u as i32, v as i32);
     let (a, b) = (u - col as f64, v - row as f64);
@@ -156,12 +157,16 @@ fn rim_on_ray(
         return None;
     }
     let RayScratch { u, v, values } = scratch;
-    u.clear();
-    v.clear();
-    u.extend((0..n).map(|k| c.x + (start + k as f64 * STEP) * dx - 0.5));
-    v.extend((0..n).map(|k| c.y + (start + k as f64 * STEP) * dy - 0.5));
-    values.clear();
-    values.extend(u.iter().zip(v.iter()).map(|(&u, &v)| bilinear(image, u, v)));
+    for buffer in [&mut *u, &mut *v, &mut *values] {
+        buffer.resize(n, 0.0);
+    }
+    for (k, (u, v)) in u.iter_mut().zip(v.iter_mut()).enumerate() {
+        let s = start + k as f64 * STEP;
+        (*u, *v) = (c.x + s * dx - 0.5, c.y + s * dy - 0.5);
+    }
+    for ((value, &u), &v) in values.iter_mut().zip(u.iter()).zip(v.iter()) {
+        *value = bilinear(image, u, v);
+    }
     // Fall over ±1 px (two steps each side) at every sample; the steepest, the last of equals.
     let fall = |k: usize| (values[k - 2] - values[k + 2]) / (4.0 * STEP);
     let (mut best, mut peak) = (2, fall(2));
