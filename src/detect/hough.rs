@@ -138,13 +138,37 @@ fn mean_window(r_max: f64) -> i32 {
     ((MEAN_WINDOW_DIAMETERS * 2.0 * r_max) as i32).max(3) | 1
 }
 
+/// The picture the candidates are searched on, with what the mask and the flatness test both
+/// read of it, computed once.
+struct Raw<'a> {
+    levels: &'a Mat,
+    /// The local mean over the window of [`mean_window`].
+    mean: Mat,
+    window: i32,
+    /// The levels smoothed by [`gaussian`].
+    smooth: Mat,
+}
+
+impl<'a> Raw<'a> {
+    /// `levels` for disks up to `r_max` pixels.
+    fn new(levels: &'a Mat, r_max: f64) -> opencv::Result<Raw<'a>> {
+        let window = mean_window(r_max);
+        Ok(Raw {
+            levels,
+            mean: box_mean(levels, window)?,
+            window,
+            smooth: gaussian(levels)?,
+        })
+    }
+}
+
 /// The foreground mask (0 or 255) and its smoothed version, which the transform sees.
-fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat, Mat)> {
+fn prepare(picture: &Raw, foreground: Foreground) -> opencv::Result<(Mat, Mat)> {
     let mut mask = Mat::default();
-    let window = mean_window(r_max);
+    let (raw, window) = (picture.levels, picture.window);
     match foreground {
         Foreground::LocalMean => {
-            core::compare(raw, &box_mean(raw, window)?, &mut mask, core::CMP_GT)?;
+            core::compare(raw, &picture.mean, &mut mask, core::CMP_GT)?;
         }
         Foreground::AboveLocalBackground => {
             let kernel = imgproc::get_structuring_element(
@@ -163,12 +187,12 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
                 imgproc::morphology_default_border_value()?,
             )?;
             let mut level = Mat::default();
-            let (background, mean) = (box_mean(&minimum, window)?, box_mean(raw, window)?);
-            core::add_weighted(&background, 0.5, &mean, 0.5, 0.0, &mut level, -1)?;
+            let background = box_mean(&minimum, window)?;
+            core::add_weighted(&background, 0.5, &picture.mean, 0.5, 0.0, &mut level, -1)?;
             core::compare(raw, &level, &mut mask, core::CMP_GT)?;
         }
         Foreground::AboveBackground => {
-            let smooth = gaussian(raw)?;
+            let smooth = &picture.smooth;
             let (s, r) = (smooth.data_typed::<f32>()?, raw.data_typed::<f32>()?);
             let [background, dark] =
                 super::percentiles(s, [BACKGROUND_PERCENTILE, NOISE_PERCENTILE]);
@@ -176,7 +200,7 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
             // A Gaussian of σ px averages over about 4π σ² pixels.
             let smoothed_noise = noise / (4.0 * std::f64::consts::PI).sqrt() / MASK_SIGMA_PX;
             let level = background as f64 + (NOISE_SIGMAS * smoothed_noise).max(MIN_STEP);
-            core::compare(&smooth, &core::Scalar::all(level), &mut mask, core::CMP_GT)?;
+            core::compare(smooth, &core::Scalar::all(level), &mut mask, core::CMP_GT)?;
         }
     }
     let smooth = gaussian(&mask)?;
@@ -186,9 +210,11 @@ fn prepare(raw: &Mat, r_max: f64, foreground: Foreground) -> opencv::Result<(Mat
 /// The standard deviation of the picture's pixel noise: the robust spread of each pixel's
 /// difference from its Gaussian smoothing ([`MASK_SIGMA_PX`]) over [`NOISE_RESIDUAL_RATIO`]
 /// (edges and texture are a minority of the pixels and do not move the median).
-fn pixel_noise(raw: &Mat) -> opencv::Result<f64> {
-    let smooth = gaussian(raw)?;
-    let (s, r) = (smooth.data_typed::<f32>()?, raw.data_typed::<f32>()?);
+fn pixel_noise(picture: &Raw) -> opencv::Result<f64> {
+    let (s, r) = (
+        picture.smooth.data_typed::<f32>()?,
+        picture.levels.data_typed::<f32>()?,
+    );
     Ok(residual_spread(s, r, |_| true) / NOISE_RESIDUAL_RATIO)
 }
 
@@ -205,14 +231,15 @@ fn residual_spread(smooth: &[f32], raw: &[f32], keep: impl Fn(f32) -> bool) -> f
     MAD_TO_SIGMA * median as f64
 }
 
-/// Whether the picture is flat at each of `circles`' centres: the variance of `raw` over a
-/// `window` × `window` box there, E[v²] − E[v]², under ([`FLAT_NOISE_SIGMAS`] × the pixel
+/// Whether the picture is flat at each of `circles`' centres: the variance of its levels over
+/// the local mean's window there, E[v²] − E[v]², under ([`FLAT_NOISE_SIGMAS`] × the pixel
 /// noise)².
-fn flat_at(raw: &Mat, window: i32, circles: &[Circle]) -> opencv::Result<Vec<bool>> {
-    let noise = pixel_noise(raw)?;
+fn flat_at(picture: &Raw, circles: &[Circle]) -> opencv::Result<Vec<bool>> {
+    let (raw, mean) = (picture.levels, &picture.mean);
+    let noise = pixel_noise(picture)?;
     let mut square = Mat::default();
     core::multiply(raw, raw, &mut square, 1.0, -1)?;
-    let (mean, mean_square) = (box_mean(raw, window)?, box_mean(&square, window)?);
+    let mean_square = box_mean(&square, picture.window)?;
     let (cols, rows) = (raw.cols(), raw.rows());
     circles
         .iter()
@@ -343,10 +370,11 @@ pub fn find_circles(
             full.try_clone()?
         };
         let (r_min, r_max) = (r_min / scale, r_max / scale);
-        let (mask, prepared) = prepare(&raw, r_max, foreground)?;
+        let picture = Raw::new(&raw, r_max)?;
+        let (mask, seen) = prepare(&picture, foreground)?;
         let mut found = Vector::<core::Vec3f>::new();
         imgproc::hough_circles(
-            &prepared,
+            &seen,
             &mut found,
             imgproc::HOUGH_GRADIENT,
             DP,
@@ -381,7 +409,7 @@ pub fn find_circles(
                 circles.push(p);
             }
         }
-        let flat = flat_at(&raw, mean_window(r_max), &circles)?;
+        let flat = flat_at(&picture, &circles)?;
         Ok(circles
             .into_iter()
             .zip(flat)
@@ -430,7 +458,7 @@ mod tests {
         let mat = Mat::new_rows_cols_with_data(300, 300, &flat.data)
             .and_then(|m| m.try_clone())
             .unwrap();
-        let measured = pixel_noise(&mat).unwrap();
+        let measured = pixel_noise(&Raw::new(&mat, 13.0).unwrap()).unwrap();
         assert!((measured / sigma - 1.0).abs() < 0.1, "noise {measured}");
         let found = find_circles(&flat, 10.0, 13.0, Foreground::LocalMean).unwrap();
         let kept = found.iter().filter(|c| !c.flat).count();

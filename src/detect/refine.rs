@@ -121,6 +121,9 @@ fn bilinear(image: &GreyImage, u: f64, v: f64) -> f64 {
         + a * b * bottom[1] as f64
 }
 
+/// Spacing of the samples along a ray, pixels.
+const RAY_STEP_PX: f64 = 0.5;
+
 /// Scratch space of [`rim_on_ray`]: the samples' coordinates and intensities.
 #[derive(Default)]
 struct RayScratch {
@@ -145,11 +148,10 @@ fn rim_on_ray(
     half: f64,
     scratch: &mut RayScratch,
 ) -> Option<(f64, f64)> {
-    const STEP: f64 = 0.5;
     let (dx, dy) = dir;
-    let n = (2.0 * half / STEP) as usize + 1;
+    let n = (2.0 * half / RAY_STEP_PX) as usize + 1;
     let start = (c.r - half).max(1.0);
-    let end = start + (n - 1) as f64 * STEP;
+    let end = start + (n - 1) as f64 * RAY_STEP_PX;
     if n < 5
         || !inside(image, c.x + start * dx, c.y + start * dy)
         || !inside(image, c.x + end * dx, c.y + end * dy)
@@ -161,21 +163,35 @@ fn rim_on_ray(
         buffer.resize(n, 0.0);
     }
     for (k, (u, v)) in u.iter_mut().zip(v.iter_mut()).enumerate() {
-        let s = start + k as f64 * STEP;
+        let s = start + k as f64 * RAY_STEP_PX;
         (*u, *v) = (c.x + s * dx - 0.5, c.y + s * dy - 0.5);
     }
     for ((value, &u), &v) in values.iter_mut().zip(u.iter()).zip(v.iter()) {
         *value = bilinear(image, u, v);
     }
     // Fall over ±1 px (two steps each side) at every sample; the steepest, the last of equals.
-    let fall = |k: usize| (values[k - 2] - values[k + 2]) / (4.0 * STEP);
+    let across = |window: &[f64]| (window[0] - window[4]) / (4.0 * RAY_STEP_PX);
+    let fall = |k: usize| across(&values[k - 2..=k + 2]);
     let (mut best, mut peak) = (2, fall(2));
     for (k, window) in values.windows(5).enumerate().skip(1) {
-        let f = (window[0] - window[4]) / (4.0 * STEP);
+        let f = across(window);
         if f.total_cmp(&peak).is_ge() {
             (best, peak) = (k + 2, f);
         }
     }
+    rim_at(fall, best, peak, n, start)
+}
+
+/// The rim of a ray of `n` samples from `start` pixels, whose steepest fall `fall(best)` =
+/// `peak`: (its distance from the centre, placed between samples by the parabola through the
+/// falls about it, and `peak`), or `None` without a fall or at the window's edge.
+fn rim_at(
+    fall: impl Fn(usize) -> f64,
+    best: usize,
+    peak: f64,
+    n: usize,
+    start: f64,
+) -> Option<(f64, f64)> {
     if peak <= 0.0 || best < 3 || best + 3 >= n {
         return None;
     }
@@ -186,7 +202,7 @@ fn rim_on_ray(
     } else {
         0.0
     };
-    Some((start + (best as f64 + offset) * STEP, peak))
+    Some((start + (best as f64 + offset) * RAY_STEP_PX, peak))
 }
 
 /// The algebraic circle through `points` (least squares of x² + y² + D x + E y + F = 0).
@@ -729,29 +745,19 @@ mod tests {
         (dx, dy): (f64, f64),
         half: f64,
     ) -> Option<(f64, f64)> {
-        let n = (2.0 * half / 0.5) as usize + 1;
+        let n = (2.0 * half / RAY_STEP_PX) as usize + 1;
         let start = (c.r - half).max(1.0);
         let values = (0..n)
             .map(|k| {
-                let s = start + k as f64 * 0.5;
+                let s = start + k as f64 * RAY_STEP_PX;
                 sample(image, c.x + s * dx, c.y + s * dy)
             })
             .collect::<Option<Vec<f64>>>()?;
-        let fall = |k: usize| (values[k - 2] - values[k + 2]) / 2.0;
+        let fall = |k: usize| (values[k - 2] - values[k + 2]) / (4.0 * RAY_STEP_PX);
         let (best, peak) = (2..n.saturating_sub(2))
             .map(|k| (k, fall(k)))
             .max_by(|a, b| a.1.total_cmp(&b.1))?;
-        if peak <= 0.0 || best < 3 || best + 3 >= n {
-            return None;
-        }
-        let (fm, fp) = (fall(best - 1), fall(best + 1));
-        let curvature = fm - 2.0 * peak + fp;
-        let offset = if curvature < 0.0 {
-            (0.5 * (fm - fp) / curvature).clamp(-0.5, 0.5)
-        } else {
-            0.0
-        };
-        Some((start + (best as f64 + offset) * 0.5, peak))
+        rim_at(fall, best, peak, n, start)
     }
 
     /// The fast ray search gives the definition's result to the bit, on rays inside the
@@ -788,8 +794,11 @@ mod tests {
                 "{c:?} {dir:?} {half}"
             );
             let start = (c.r - half).max(1.0);
-            let ends_inside = [start, start + ((2.0 * half / 0.5) as usize) as f64 * 0.5]
-                .map(|s| sample(&image, c.x + s * dir.0, c.y + s * dir.1).is_some());
+            let ends_inside = [
+                start,
+                start + ((2.0 * half / RAY_STEP_PX) as usize) as f64 * RAY_STEP_PX,
+            ]
+            .map(|s| sample(&image, c.x + s * dir.0, c.y + s * dir.1).is_some());
             match (fast.is_some(), ends_inside) {
                 (true, _) => found += 1,
                 (false, [false, false]) => off += 1,
